@@ -1,0 +1,204 @@
+"""The linear system every analysis works on.
+
+Equation of motion, with q the DOFs and w the named inputs (forces in N, prescribed displacements in m)::
+
+    M q'' + C q' + K q = B0 w + B1 w'
+
+A force input has its column in ``B0`` only; a prescribed displacement acting through a spring k and
+a damper c has ``k`` terms in ``B0`` and ``c`` terms in ``B1``. C and K may be non-symmetric (the 3D
+model's creep and gyroscopic terms).
+
+An output is any linear combination::
+
+    y = Sd q + Sv q' + Sa q'' + Td w + Tv w'
+
+so displacement, velocity and acceleration of a point (rows in Sd, Sv or Sa) and element forces
+(k and c rows, with input terms where the element touches an input) are all the same object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from railvib.errors import ModelError
+
+QUANTITIES = ("displacement", "velocity", "acceleration", "force")
+UNITS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s^2", "force": "N"}
+
+
+@dataclass(frozen=True)
+class Input:
+    """A named input of a system: ``kind`` is ``"force"`` (N) or ``"displacement"`` (m)."""
+
+    name: str
+    kind: str
+
+    @property
+    def unit(self) -> str:
+        return "N" if self.kind == "force" else "m"
+
+
+@dataclass(frozen=True, eq=False)
+class Output:
+    """A named linear output ``y = Sd q + Sv q' + Sa q'' + Td w + Tv w'`` (rows of length n and m)."""
+
+    name: str
+    quantity: str
+    sd: np.ndarray
+    sv: np.ndarray
+    sa: np.ndarray
+    td: np.ndarray
+    tv: np.ndarray
+
+    @property
+    def unit(self) -> str:
+        return UNITS[self.quantity]
+
+
+@dataclass(frozen=True, eq=False)
+class OutputSet:
+    """Several outputs stacked into matrices (p rows) for vectorised evaluation."""
+
+    names: tuple[str, ...]
+    quantities: tuple[str, ...]
+    sd: np.ndarray
+    sv: np.ndarray
+    sa: np.ndarray
+    td: np.ndarray
+    tv: np.ndarray
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        return tuple(UNITS[q] for q in self.quantities)
+
+    @classmethod
+    def stack(cls, outputs: Sequence[Output]) -> OutputSet:
+        return cls(
+            names=tuple(o.name for o in outputs),
+            quantities=tuple(o.quantity for o in outputs),
+            sd=np.vstack([o.sd for o in outputs]),
+            sv=np.vstack([o.sv for o in outputs]),
+            sa=np.vstack([o.sa for o in outputs]),
+            td=np.vstack([o.td for o in outputs]),
+            tv=np.vstack([o.tv for o in outputs]),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class StateSpace:
+    """First-order form ``x' = A x + B w``, ``y = C x + D w + E w'``.
+
+    The state is ``x = [q, v]`` with ``v = q' - M^-1 B1 w``, which removes ``w'`` from the state
+    equation; only outputs that see an input's damper directly keep an ``E w'`` feedthrough.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    e: np.ndarray
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class LinearSystem:
+    """Assembled linear model with named DOFs, inputs and an output resolver.
+
+    Parameters
+    ----------
+    dofs
+        DOF names, ``"BODY.DOF"`` (``"carbody.z"``, ``"carbody.q1"``, ``"bogie1.ry"``).
+    dof_body, dof_motion
+        For each DOF the body it belongs to and the motion it stands for (``"bounce"``,
+        ``"pitch"``, ``"bending 1"``); modal analysis labels modes with them.
+    m, c, k
+        Mass, damping and stiffness matrices (n x n).
+    inputs, b0, b1
+        The inputs and their stiffness-side and damper-side influence matrices (n x m).
+    resolver
+        Turns an output name such as ``"acceleration:carbody@12.5"`` into an :class:`Output`.
+    """
+
+    dofs: tuple[str, ...]
+    dof_body: tuple[str, ...]
+    dof_motion: tuple[str, ...]
+    m: np.ndarray
+    c: np.ndarray
+    k: np.ndarray
+    inputs: tuple[Input, ...]
+    b0: np.ndarray
+    b1: np.ndarray
+    resolver: Callable[[LinearSystem, str], Output] | None = field(default=None, repr=False)
+    bodies: tuple[str, ...] = ()
+
+    @property
+    def n(self) -> int:
+        return len(self.dofs)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(i.name for i in self.inputs)
+
+    def input_index(self, name: str) -> int:
+        """Index of the input called ``name``; a :class:`ModelError` lists the valid ones."""
+        for j, inp in enumerate(self.inputs):
+            if inp.name == name:
+                return j
+        raise ModelError(f"input {name!r} does not exist; expected one of {', '.join(self.input_names)}")
+
+    def dof_index(self, name: str) -> int:
+        try:
+            return self.dofs.index(name)
+        except ValueError:
+            raise ModelError(f"DOF {name!r} does not exist; expected one of {', '.join(self.dofs)}") from None
+
+    def output(self, name: str) -> Output:
+        """Resolve one output by name (see the model's documentation for the grammar)."""
+        if self.resolver is None:
+            raise ModelError(f"output {name!r}: this system has no output resolver")
+        return self.resolver(self, name)
+
+    def output_set(self, names: Sequence[str]) -> OutputSet:
+        if not names:
+            raise ModelError("outputs: expected at least one output name")
+        return OutputSet.stack([self.output(n) for n in names])
+
+    def dof_output(self, dof: str, quantity: str = "displacement") -> Output:
+        """An output that reads one DOF directly."""
+        row = np.zeros(self.n)
+        row[self.dof_index(dof)] = 1.0
+        return self.kinematic_output(f"{quantity}:{dof}", quantity, row)
+
+    def kinematic_output(self, name: str, quantity: str, row: np.ndarray, input_row: np.ndarray | None = None) -> Output:
+        """Displacement, velocity or acceleration of the linear combination ``row @ q (+ input_row @ w)``."""
+        zn, zm = np.zeros(self.n), np.zeros(len(self.inputs))
+        ir = zm if input_row is None else np.asarray(input_row, float)
+        if quantity == "displacement":
+            return Output(name, quantity, row, zn, zn, ir, zm)
+        if quantity == "velocity":
+            return Output(name, quantity, zn, row, zn, zm, ir)
+        if quantity == "acceleration":
+            if input_row is not None and np.any(ir):
+                raise ModelError(f"output {name!r}: acceleration of an input-driven point needs w''")
+            return Output(name, quantity, zn, zn, row, zm, zm)
+        raise ModelError(f"output {name!r}: quantity {quantity!r}, expected one of {', '.join(QUANTITIES[:3])}")
+
+    def state_space(self, outputs: OutputSet) -> StateSpace:
+        """The first-order form (see :class:`StateSpace`) for the given outputs."""
+        n = self.n
+        minv_k = np.linalg.solve(self.m, self.k)
+        minv_c = np.linalg.solve(self.m, self.c)
+        minv_b1 = np.linalg.solve(self.m, self.b1)
+        minv_b0 = np.linalg.solve(self.m, self.b0)
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
+        b_vel = minv_b0 - minv_c @ minv_b1
+        b = np.vstack([minv_b1, b_vel])
+        sa = outputs.sa
+        c_out = np.hstack([outputs.sd - sa @ minv_k, outputs.sv - sa @ minv_c])
+        d = outputs.td + outputs.sv @ minv_b1 + sa @ b_vel
+        e = outputs.tv + sa @ minv_b1
+        return StateSpace(a, b, c_out, d, e, self.input_names, outputs.names)

@@ -1,0 +1,34 @@
+"""The package's exceptions.
+
+One root, :class:`RailvibError` (a :class:`ValueError`), so callers catch one type. Every error
+carries a single-line message that names the key, the value and what was expected; the CLI prints
+that line and exits with status 2. Errors pickle, because sweeps send them across processes.
+"""
+
+from __future__ import annotations
+
+
+class RailvibError(ValueError):
+    """Root of all errors raised by railvib on bad input."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+    def __reduce__(self):  # keep pickling exact for subclasses with the one-argument signature
+        return (type(self), (self.message,))
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class SpecError(RailvibError):
+    """A vehicle, study or other input file is invalid."""
+
+
+class ModelError(RailvibError):
+    """A model cannot be built or queried as asked (unknown point, body, input or output)."""
+
+
+class AnalysisError(RailvibError):
+    """An analysis was asked for with settings it cannot honour (step too coarse, empty band...)."""
