@@ -7,6 +7,8 @@ that line and exits with status 2. Errors pickle, because sweeps send them acros
 
 from __future__ import annotations
 
+import difflib
+
 
 class RailvibError(ValueError):
     """Root of all errors raised by railvib on bad input."""
@@ -32,3 +34,10 @@ class ModelError(RailvibError):
 
 class AnalysisError(RailvibError):
     """An analysis was asked for with settings it cannot honour (step too coarse, empty band...)."""
+
+
+def nearest(name: str, options) -> str:
+    """Text pointing at the closest valid option, for error messages."""
+    options = [str(o) for o in options]
+    close = difflib.get_close_matches(str(name), options, n=1, cutoff=0.0)
+    return f"did you mean {close[0]!r}?" if close else f"expected one of {', '.join(options)}"

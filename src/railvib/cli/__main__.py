@@ -1,0 +1,5 @@
+import sys
+
+from railvib.cli.main import main
+
+sys.exit(main())

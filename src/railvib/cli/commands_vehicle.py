@@ -1,0 +1,75 @@
+"""``railvib presets``, ``railvib modes``, ``railvib check``."""
+
+from __future__ import annotations
+
+from railvib.cli.common import add_vehicle, print_json, vehicle_from_args
+
+
+def register(sub) -> None:
+    p = sub.add_parser("presets", help="list the built-in vehicles")
+    p.set_defaults(func=cmd_presets)
+
+    p = sub.add_parser("modes", help="natural frequencies, damping and labels of a vehicle's modes")
+    add_vehicle(p)
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    p.add_argument("-o", "--output", metavar="FILE", help="also save the modes (NetCDF)")
+    p.set_defaults(func=cmd_modes)
+
+    p = sub.add_parser("check", help="validate a vehicle file; static deflections and natural frequencies")
+    add_vehicle(p)
+    p.set_defaults(func=cmd_check)
+
+
+def cmd_presets(args) -> int:
+    from railvib.spec import load_vehicle, preset_names
+
+    for name in preset_names():
+        spec = load_vehicle(name)
+        print(f"{name:18s} {spec.description}")
+    return 0
+
+
+def _modes(spec):
+    from railvib.analysis.modes import modal_analysis
+    from railvib.models.vertical import vertical_system
+
+    system = vertical_system(spec)
+    return system, modal_analysis(system)
+
+
+def mode_table(modes) -> str:
+    lines = [f"{'#':>3} {'f (Hz)':>9} {'zeta':>7}  {'label':28s} energy"]
+    for i, rec in enumerate(modes.to_records()):
+        top = sorted(rec["energy"].items(), key=lambda kv: -kv[1])[:3]
+        shares = ", ".join(f"{b} {v:.0%}" for b, v in top if v >= 0.005)
+        lines.append(f"{i + 1:>3} {rec['frequency_hz']:9.3f} {rec['damping_ratio']:7.4f}  {rec['label']:28s} {shares}")
+    return "\n".join(lines)
+
+
+def cmd_modes(args) -> int:
+    spec = vehicle_from_args(args)
+    _, modes = _modes(spec)
+    if args.output:
+        from railvib.io.netcdf import save_dataset
+
+        save_dataset(modes.data, args.output)
+    if args.json:
+        print_json({"modes": modes.to_records()})
+    else:
+        print(f"{spec.name}: {len(modes)} modes")
+        print(mode_table(modes))
+    return 0
+
+
+def cmd_check(args) -> int:
+    from railvib.analysis.static import static_deflections
+    from railvib.models.vertical import vertical_model
+
+    spec = vehicle_from_args(args)
+    print(f"{spec.name}: valid ({len(spec.equipment)} equipment units, {spec.carbody.flexible_modes} flexible modes)")
+    print("static deflection under gravity (static stiffness):")
+    for d in static_deflections(vertical_model(spec)):
+        print(f"  {d.element:28s} {d.deflection * 1e3:8.2f} mm  load {d.force / 1e3:8.2f} kN")
+    _, modes = _modes(spec)
+    print(mode_table(modes))
+    return 0

@@ -1,0 +1,46 @@
+"""Argument helpers shared by the commands."""
+
+from __future__ import annotations
+
+import json
+import sys
+import tomllib
+
+from railvib.errors import SpecError
+
+
+def add_vehicle(parser, required: bool = True) -> None:
+    """The VEHICLE positional (a TOML file or a preset name) and ``--set PATH=VALUE``."""
+    if required:
+        parser.add_argument("vehicle", metavar="VEHICLE", help="vehicle TOML file or preset name (see 'railvib presets')")
+    else:
+        parser.add_argument("vehicle", metavar="VEHICLE", nargs="?", default="emu-trailer",
+                            help="vehicle TOML file or preset name (default: emu-trailer)")
+    parser.add_argument("--set", dest="set_values", action="append", default=[], metavar="PATH=VALUE",
+                        help="change one value of the vehicle, e.g. equipment.transformer.mass=500 (repeatable)")
+
+
+def parse_value(text: str):
+    """A TOML value (number, string, boolean), falling back to the raw text."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def vehicle_from_args(args):
+    from railvib.spec import load_vehicle, with_values
+
+    spec = load_vehicle(args.vehicle)
+    changes = {}
+    for item in args.set_values:
+        if "=" not in item:
+            raise SpecError(f"--set {item!r}: expected PATH=VALUE, e.g. equipment.transformer.mass=500")
+        path, value = item.split("=", 1)
+        changes[path.strip()] = parse_value(value.strip())
+    return with_values(spec, changes) if changes else spec
+
+
+def print_json(obj) -> None:
+    json.dump(obj, sys.stdout, indent=None, allow_nan=False)
+    sys.stdout.write("\n")

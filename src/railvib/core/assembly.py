@@ -1,0 +1,262 @@
+"""Assembly of bodies and elements into a :class:`~railvib.core.system.LinearSystem`.
+
+``K += Tᵀ k T`` over the elements, with ``T = T_a − T_b`` the map from all DOFs to the element's
+relative displacement; an element on a prescribed input adds ``T_aᵀ k e`` to ``B0`` and ``T_aᵀ c e``
+to ``B1`` (``e``: the directions the input moves). Names, not indices, at the interface: DOFs are
+``BODY.DOF``, outputs are resolved from text (see :meth:`Model.resolve`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from railvib.core.body import Body
+from railvib.core.elements import DIRECTIONS, PointForce, PointRef, SpringDamper
+from railvib.core.system import QUANTITIES, Input, LinearSystem, Output
+from railvib.errors import ModelError, nearest
+
+GRAVITY = 9.80665  # m/s², standard gravity
+
+
+@dataclass(frozen=True)
+class DisplacementInput:
+    """A prescribed-motion input and the direction it moves the elements attached to it."""
+
+    name: str
+    direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """Bodies, elements and inputs of a linear multibody model.
+
+    Parameters
+    ----------
+    bodies
+        The bodies, in DOF order.
+    elements
+        Spring–dampers and mounts.
+    forces
+        Force inputs.
+    displacement_inputs
+        Prescribed-motion inputs that elements refer to by name.
+    points
+        Named points for outputs (``"transformer"`` → its centre of gravity).
+    locate
+        ``locate(body, x)`` gives the point of ``body`` at distance ``x`` from its front end, for
+        outputs written ``BODY@X``; None where a model has no such coordinate.
+    default_direction
+        Direction of an output whose name gives none (``"z"`` for the vertical model).
+    """
+
+    bodies: tuple[Body, ...]
+    elements: tuple[SpringDamper, ...]
+    forces: tuple[PointForce, ...] = ()
+    displacement_inputs: tuple[DisplacementInput, ...] = ()
+    points: dict[str, PointRef] = field(default_factory=dict)
+    locate: Callable[[str, float], PointRef] | None = None
+    default_direction: str = "z"
+
+    def __post_init__(self) -> None:
+        names = [b.name for b in self.bodies]
+        if len(set(names)) != len(names):
+            raise ModelError(f"bodies: names must be unique, got {names}")
+        inputs = [f.name for f in self.forces] + [d.name for d in self.displacement_inputs]
+        if len(set(inputs)) != len(inputs):
+            raise ModelError(f"inputs: names must be unique, got {inputs}")
+        for el in self.elements:
+            for p in (el.a, el.b):
+                if p is not None and p.body not in names:
+                    raise ModelError(f"element {el.name!r}: body {p.body!r} unknown; {nearest(p.body, names)}")
+            if el.input is not None and el.input not in {d.name for d in self.displacement_inputs}:
+                raise ModelError(f"element {el.name!r}: input {el.input!r} is not a displacement input of the model")
+
+    # --- indexing -----------------------------------------------------------------------------
+    @property
+    def offsets(self) -> dict[str, int]:
+        out, at = {}, 0
+        for b in self.bodies:
+            out[b.name] = at
+            at += b.n
+        return out
+
+    @property
+    def n(self) -> int:
+        return sum(b.n for b in self.bodies)
+
+    def body(self, name: str) -> Body:
+        for b in self.bodies:
+            if b.name == name:
+                return b
+        raise ModelError(f"body {name!r} does not exist; {nearest(name, [b.name for b in self.bodies])}")
+
+    def point_map(self, p: PointRef) -> np.ndarray:
+        """3 x n map from all DOFs to the translation of point ``p``."""
+        body = self.body(p.body)
+        t = np.zeros((3, self.n))
+        off = self.offsets[p.body]
+        t[:, off: off + body.n] = body.point_map(p.r)
+        return t
+
+    def relative_map(self, el: SpringDamper) -> np.ndarray:
+        t = self.point_map(el.a)
+        if el.b is not None:
+            t = t - self.point_map(el.b)
+        return t
+
+    @property
+    def inputs(self) -> tuple[Input, ...]:
+        return tuple(Input(f.name, "force") for f in self.forces) + tuple(
+            Input(d.name, "displacement") for d in self.displacement_inputs
+        )
+
+    def _input_direction(self, name: str) -> np.ndarray:
+        for d in self.displacement_inputs:
+            if d.name == name:
+                return np.asarray(d.direction, float)
+        raise ModelError(f"input {name!r} unknown")
+
+    # --- matrices -----------------------------------------------------------------------------
+    def mass_matrix(self) -> np.ndarray:
+        m = np.zeros((self.n, self.n))
+        for b in self.bodies:
+            o = self.offsets[b.name]
+            m[o: o + b.n, o: o + b.n] = b.mass_matrix()
+        return m
+
+    def _body_matrix(self, which: str) -> np.ndarray:
+        out = np.zeros((self.n, self.n))
+        for b in self.bodies:
+            o = self.offsets[b.name]
+            out[o: o + b.n, o: o + b.n] = getattr(b, which)()
+        return out
+
+    def stiffness_matrix(self, static: bool = False) -> np.ndarray:
+        k = self._body_matrix("stiffness_matrix")
+        for el in self.elements:
+            t = self.relative_map(el)
+            k += t.T @ (el.static_stiffness if static else el.dynamic_stiffness) @ t
+        return k
+
+    def damping_matrix(self) -> np.ndarray:
+        c = self._body_matrix("damping_matrix")
+        for el in self.elements:
+            t = self.relative_map(el)
+            c += t.T @ el.damping @ t
+        return c
+
+    def input_matrices(self, static: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        names = [i.name for i in self.inputs]
+        b0 = np.zeros((self.n, len(names)))
+        b1 = np.zeros_like(b0)
+        for f in self.forces:
+            b0[:, names.index(f.name)] += self.point_map(f.at).T @ np.asarray(f.direction, float)
+        for el in self.elements:
+            if el.input is None:
+                continue
+            j = names.index(el.input)
+            ta = self.point_map(el.a)
+            e = self._input_direction(el.input)
+            b0[:, j] += ta.T @ (el.static_stiffness if static else el.dynamic_stiffness) @ e
+            b1[:, j] += ta.T @ el.damping @ e
+        return b0, b1
+
+    def gravity_load(self) -> np.ndarray:
+        """Generalised forces of gravity (−z) on every body's centre of gravity."""
+        f = np.zeros(self.n)
+        for b in self.bodies:
+            f += self.point_map(PointRef(b.name, (0.0, 0.0, 0.0))).T @ np.array([0.0, 0.0, -GRAVITY * b.mass])
+        return f
+
+    def assemble(self) -> LinearSystem:
+        """The linear system with the dynamic stiffness of every element."""
+        b0, b1 = self.input_matrices()
+        dofs, dof_body, motion = [], [], []
+        for b in self.bodies:
+            dofs += [f"{b.name}.{d}" for d in b.dof_names]
+            dof_body += [b.name] * b.n
+            motion += list(b.dof_motions)
+        return LinearSystem(
+            dofs=tuple(dofs), dof_body=tuple(dof_body), dof_motion=tuple(motion),
+            m=self.mass_matrix(), c=self.damping_matrix(), k=self.stiffness_matrix(),
+            inputs=self.inputs, b0=b0, b1=b1, resolver=self._resolver, bodies=tuple(b.name for b in self.bodies),
+        )
+
+    # --- outputs ------------------------------------------------------------------------------
+    def _resolver(self, system: LinearSystem, name: str) -> Output:
+        return self.resolve(name)
+
+    def groups(self) -> list[str]:
+        return sorted({el.group for el in self.elements if el.group})
+
+    def resolve(self, name: str) -> Output:
+        """An output from its name.
+
+        Grammar: ``QUANTITY[.DIR]:TARGET``. QUANTITY is displacement, velocity, acceleration or force;
+        DIR is x, y or z (default :attr:`default_direction`). TARGET is a named point (a body's name
+        means its centre of gravity), ``BODY@X`` (the point of BODY at distance X m from its front
+        end), or, for ``force``, an element group such as ``transformer.mounts`` (the total force of
+        the group's elements on their second body, that is the force the unit puts on the carbody).
+        """
+        if ":" not in name:
+            raise ModelError(f"output {name!r}: expected QUANTITY:TARGET, e.g. 'acceleration:carbody@12.5'")
+        quantity, target = name.split(":", 1)
+        direction = self.default_direction
+        if "." in quantity:
+            quantity, direction = quantity.split(".", 1)
+        if quantity not in QUANTITIES:
+            raise ModelError(f"output {name!r}: quantity {quantity!r} unknown; {nearest(quantity, QUANTITIES)}")
+        if direction not in DIRECTIONS:
+            raise ModelError(f"output {name!r}: direction {direction!r} unknown; expected x, y or z")
+        axis = DIRECTIONS[direction]
+        n, m = self.n, len(self.inputs)
+        if quantity == "force":
+            members = [el for el in self.elements if el.group == target]
+            if not members:
+                raise ModelError(f"output {name!r}: element group {target!r} unknown; {nearest(target, self.groups())}")
+            sd, sv = np.zeros(n), np.zeros(n)
+            td, tv = np.zeros(m), np.zeros(m)
+            names = [i.name for i in self.inputs]
+            for el in members:
+                t = self.relative_map(el)
+                sd += (el.dynamic_stiffness @ t)[axis]
+                sv += (el.damping @ t)[axis]
+                if el.input is not None:
+                    e = self._input_direction(el.input)
+                    j = names.index(el.input)
+                    td[j] -= (el.dynamic_stiffness @ e)[axis]
+                    tv[j] -= (el.damping @ e)[axis]
+            zn = np.zeros(n)
+            return Output(name, "force", sd, sv, zn, td, tv)
+        point = self._point(name, target)
+        row = self.point_map(point)[axis]
+        zn, zm = np.zeros(n), np.zeros(m)
+        if quantity == "displacement":
+            return Output(name, quantity, row, zn, zn, zm, zm)
+        if quantity == "velocity":
+            return Output(name, quantity, zn, row, zn, zm, zm)
+        return Output(name, quantity, zn, zn, row, zm, zm)
+
+    def _point(self, name: str, target: str) -> PointRef:
+        if "@" in target:
+            body, _, x_text = target.partition("@")
+            x_text = x_text.removeprefix("x=")
+            try:
+                x = float(x_text)
+            except ValueError:
+                raise ModelError(f"output {name!r}: position {x_text!r} is not a number (m from the front end)") from None
+            self.body(body)
+            if self.locate is None:
+                raise ModelError(f"output {name!r}: this model has no along-body positions")
+            return self.locate(body, x)
+        if target in self.points:
+            return self.points[target]
+        raise ModelError(f"output {name!r}: target {target!r} unknown; {nearest(target, self.points)}")
+
+
+def assemble(bodies: Sequence[Body], elements: Sequence[SpringDamper], **kwargs) -> LinearSystem:
+    """Shortcut: ``Model(bodies, elements, ...).assemble()``."""
+    return Model(tuple(bodies), tuple(elements), **kwargs).assemble()

@@ -1,0 +1,161 @@
+"""The vertical vehicle spec: what a vehicle TOML file says, as frozen validated dataclasses.
+
+Conventions (see ``docs/develop.md``): SI units; positions along the carbody are distances ``x`` from
+its front end; the secondary suspension values are per bogie, the primary per axle; mount stiffness is
+the *static* value per mount point, the dynamic model uses ``static × dynamic_stiffness_ratio``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from railvib.errors import SpecError, nearest
+from railvib.spec.schema import key
+
+#: Largest number of flexible beam modes; the shapes are evaluated in an overflow-free form, and the
+#: roots are bracketed exactly, but modes beyond this are far past any carbody frequency of interest.
+MAX_FLEXIBLE_MODES = 50
+
+
+@dataclass(frozen=True)
+class CarbodySpec:
+    """The carbody: a uniform free–free Euler–Bernoulli beam with rigid bounce and pitch."""
+
+    mass: float = key(unit="kg", check="positive", doc="carbody mass m_c")
+    pitch_inertia: float = key(unit="kg m^2", check="positive", doc="rigid pitch inertia I_c about the centre")
+    length: float = key(unit="m", check="positive", doc="carbody length L")
+    bending_stiffness: float = key(unit="N m^2", check="positive", doc="flexural rigidity EI")
+    flexible_modes: int = key(default=4, doc="number of free–free bending modes kept")
+    modal_damping_ratio: float | None = key(
+        default=None, check="fraction", doc="damping ratio of every flexible mode (0.02 when neither damping key is given)"
+    )
+    structural_damping: float | None = key(
+        default=None, unit="N m^2 s", check="nonnegative",
+        doc="Kelvin–Voigt term mu*I of the paper's Eq. 1; gives zeta_n = mu*I*beta_n^4/(2 rho A omega_n)",
+    )
+
+    def validate(self, path: str) -> None:
+        p = f"{path}." if path else ""
+        if not 0 <= self.flexible_modes <= MAX_FLEXIBLE_MODES:
+            raise SpecError(
+                f"{p}flexible_modes={self.flexible_modes}: expected an integer from 0 to {MAX_FLEXIBLE_MODES}"
+            )
+        if self.modal_damping_ratio is not None and self.structural_damping is not None:
+            raise SpecError(
+                f"{p}structural_damping={self.structural_damping:g}: give either modal_damping_ratio "
+                "or structural_damping, not both"
+            )
+
+    @property
+    def damping_ratio(self) -> float | None:
+        """The constant modal damping ratio in force (None when the Kelvin–Voigt term is used)."""
+        if self.structural_damping is not None:
+            return None
+        return 0.02 if self.modal_damping_ratio is None else self.modal_damping_ratio
+
+
+@dataclass(frozen=True)
+class BogieSpec:
+    """The two bogies (bounce and pitch each)."""
+
+    mass: float = key(unit="kg", check="positive", doc="bogie frame mass m_b")
+    pitch_inertia: float = key(unit="kg m^2", check="positive", doc="bogie pitch inertia I_b")
+    centre_half_distance: float = key(unit="m", check="positive", doc="half the bogie centre distance l_b")
+    wheelbase_half: float = key(unit="m", check="positive", doc="half the bogie wheelbase l_w")
+
+
+@dataclass(frozen=True)
+class SuspensionSpec:
+    """A vertical suspension level: parallel spring and damper."""
+
+    stiffness: float = key(unit="N/m", check="positive", doc="vertical stiffness")
+    damping: float = key(unit="N s/m", check="nonnegative", doc="vertical damping")
+
+
+@dataclass(frozen=True)
+class FrameSpec:
+    """The intermediate frame of a two-stage isolation: the unit sits on it, it sits on the carbody."""
+
+    mass: float = key(unit="kg", check="positive", doc="frame mass m_2")
+    pitch_inertia: float = key(unit="kg m^2", check="positive", doc="frame pitch inertia")
+    mount_stiffness: float = key(unit="N/m", check="positive", doc="static stiffness per frame mount point, k_2")
+    mount_damping: float = key(default=0.0, unit="N s/m", check="nonnegative", doc="damping per frame mount point")
+    dynamic_stiffness_ratio: float = key(default=1.0, check="ratio_ge1", doc="dynamic/static stiffness ratio")
+    mount_spacing: float | None = key(
+        default=None, unit="m", check="positive", doc="spacing of the frame's mount points (default: the unit's)"
+    )
+
+
+@dataclass(frozen=True)
+class EquipmentSpec:
+    """One under-floor unit on two mount points (single stage), or on a frame (two stage)."""
+
+    name: str = key(doc="unique name, used in inputs and outputs (force:NAME, acceleration:NAME)")
+    mass: float = key(unit="kg", check="positive", doc="unit mass m_1")
+    pitch_inertia: float = key(unit="kg m^2", check="positive", doc="unit pitch inertia")
+    position: float = key(unit="m", doc="x of the unit's centre from the carbody's front end")
+    mount_spacing: float = key(unit="m", check="positive", doc="distance between its two mount points")
+    mount_stiffness: float = key(unit="N/m", check="positive", doc="static stiffness per mount point, k_1")
+    mount_damping: float = key(default=0.0, unit="N s/m", check="nonnegative", doc="damping per mount point, c_1")
+    dynamic_stiffness_ratio: float = key(default=1.0, check="ratio_ge1", doc="dynamic/static stiffness ratio")
+    description: str = key(default="", doc="free text")
+    frame: FrameSpec | None = key(default=None, doc="two-stage isolation frame")
+
+    @property
+    def frame_spacing(self) -> float:
+        """Spacing of the carbody-side mount points of a frame."""
+        if self.frame is None or self.frame.mount_spacing is None:
+            return self.mount_spacing
+        return self.frame.mount_spacing
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """A vertical-model vehicle: carbody, bogies, suspensions and any number of equipment units."""
+
+    name: str = key(doc="vehicle name")
+    carbody: CarbodySpec = key(doc="carbody beam")
+    bogies: BogieSpec = key(doc="bogies")
+    secondary: SuspensionSpec = key(doc="secondary suspension, per bogie")
+    primary: SuspensionSpec = key(doc="primary suspension, per axle")
+    description: str = key(default="", doc="free text; presets cite their data source here")
+    design_speed: float = key(default=300.0, unit="km/h", check="positive", doc="running speed of the report")
+    equipment: tuple[EquipmentSpec, ...] = key(default=(), doc="under-floor units")
+
+    def validate(self, path: str) -> None:
+        L = self.carbody.length
+        if self.bogies.centre_half_distance >= L / 2:
+            raise SpecError(
+                f"bogies.centre_half_distance={self.bogies.centre_half_distance:g} m: must be < length/2 = {L / 2:g} m"
+            )
+        seen: dict[str, int] = {}
+        for i, eq in enumerate(self.equipment):
+            p = f"equipment[{i}]"
+            if eq.name in seen:
+                raise SpecError(f"{p}.name={eq.name!r}: already used by equipment[{seen[eq.name]}]; names must be unique")
+            if eq.name in ("carbody", "bogie1", "bogie2", "airspring") or not eq.name or any(c in eq.name for c in ":@ "):
+                raise SpecError(f"{p}.name={eq.name!r}: expected a name without ':', '@' or spaces, not a body name")
+            seen[eq.name] = i
+            if not 0 <= eq.position <= L:
+                raise SpecError(f"{p}.position={eq.position:g} m: must lie on the carbody, 0 to {L:g} m")
+            for label, spacing in (("mount_spacing", eq.mount_spacing), ("frame.mount_spacing", eq.frame_spacing)):
+                lo, hi = eq.position - spacing / 2, eq.position + spacing / 2
+                if lo < 0 or hi > L:
+                    raise SpecError(
+                        f"{p}.{label}={spacing:g} m: mount points at {lo:g} and {hi:g} m fall outside the carbody (0 to {L:g} m)"
+                    )
+
+    def unit(self, name: str) -> EquipmentSpec:
+        """The equipment unit called ``name``."""
+        for eq in self.equipment:
+            if eq.name == name:
+                return eq
+        names = [e.name for e in self.equipment]
+        raise SpecError(f"unit {name!r} does not exist; {nearest(name, names) if names else 'this vehicle has none'}")
+
+    def replace(self, **changes) -> VehicleSpec:
+        """A variant with top-level fields changed (validated again)."""
+        from railvib.spec.paths import revalidate
+
+        return revalidate(dataclasses.replace(self, **changes))
