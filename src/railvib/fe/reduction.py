@@ -1,0 +1,207 @@
+"""Reduction of an FE model to interface nodes: Guyan and Craig-Bampton, and the Table-2 comparison.
+
+The boundary (master) DOFs are the translations ux, uy, uz of the interface nodes (air-spring seats,
+equipment mounts, output points); all other DOFs, rotations included, are condensed. With the boundary
+partition b and the interior i::
+
+    Guyan:          u = [I; X] u_b,               X = -K_ii⁻¹ K_ib
+    Craig-Bampton:  u = [I, 0; X, Φ] [u_b; q],    K_ii Φ = M_ii Φ Ω²  (fixed-interface modes)
+
+Both bases contain the rigid-body motions, so the reduced free-free eigenproblem has the same rigid modes,
+and by Rayleigh-Ritz its k-th elastic frequency is never below the full model's k-th frequency. The
+boundary DOFs are physical in both, so the reduced modes are known at the interface nodes directly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.spatial import cKDTree
+
+from railvib.errors import AnalysisError, SpecError
+from railvib.fe.modal_data import ModalData
+from railvib.fe.model import FEModel, split_rigid
+
+
+def map_points(model: FEModel, points_xyz, tol: float | None = None) -> np.ndarray:
+    """Node rows nearest to the points (k, 3); :class:`SpecError` if one is farther than ``tol`` (m).
+
+    ``tol`` defaults to the model's element size. Two points on one node is also an error.
+    """
+    pts = np.atleast_2d(np.asarray(points_xyz, dtype=float))
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise SpecError(f"interface points: shape={pts.shape}, expected (k, 3) coordinates in m")
+    tol = model.element_size if tol is None else float(tol)
+    dist, rows = cKDTree(model.node_xyz).query(pts)
+    for k in np.flatnonzero(dist > tol):
+        raise SpecError(f"interface point {k} at {np.round(pts[k], 3).tolist()} m is {dist[k]:.3f} m from "
+                        f"the nearest mesh node {int(model.node_ids[rows[k]])}, expected <= {tol:.3f} m")
+    uniq, count = np.unique(rows, return_counts=True)
+    if np.any(count > 1):
+        node = int(model.node_ids[uniq[count > 1][0]])
+        raise SpecError(f"interface points: several points map to mesh node {node}, expected distinct nodes")
+    return rows.astype(int)
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedModel:
+    """A reduced model: dense K and M on the boundary DOFs (+ fixed-interface modal coordinates for CB).
+
+    ``layout`` (p, 3) gives, for each interface node and direction ux, uy, uz, the row of the boundary DOF
+    in the reduced matrices (-1 where the FE model has no such DOF).
+    """
+
+    method: str
+    stiffness: np.ndarray
+    mass: np.ndarray
+    node_ids: np.ndarray
+    node_xyz: np.ndarray
+    layout: np.ndarray
+    n_boundary: int
+    n_rigid: int
+    fixed_interface_hz: np.ndarray
+
+
+def _partition(model: FEModel, node_rows):
+    rows = np.asarray(node_rows, dtype=int).ravel()
+    if rows.size == 0:
+        raise SpecError("reduction: node_rows is empty, expected at least one interface node")
+    dofs = model.translation_dofs(rows)
+    layout = np.full(dofs.shape, -1, dtype=int)
+    have = dofs >= 0
+    layout[have] = np.arange(int(have.sum()))
+    b = dofs[have]
+    i = np.setdiff1d(np.arange(model.n_dof), b)
+    return rows, b, i, layout
+
+
+def _condense(model: FEModel, b: np.ndarray, i: np.ndarray):
+    """Guyan parts: factor of K_ii, X = -K_ii⁻¹ K_ib, reduced K and M."""
+    k, m = model.stiffness, model.mass
+    kii = sp.csc_matrix(k[i][:, i])
+    kib = k[i][:, b].toarray()
+    try:
+        lu = spla.splu(kii)
+    except RuntimeError as exc:
+        raise AnalysisError(f"reduction: {b.size} boundary DOFs leave the interior singular ({exc}); expected "
+                            "interface nodes that hold every rigid-body motion (>= 3 non-collinear nodes)")
+    x = -lu.solve(kib)
+    if not np.all(np.isfinite(x)):
+        raise AnalysisError("reduction: interior stiffness is singular, expected interface nodes that hold "
+                            "every rigid-body motion (>= 3 non-collinear nodes)")
+    kr = k[b][:, b].toarray() + kib.T @ x
+    mib = m[i][:, b].toarray()
+    mii = sp.csr_matrix(m[i][:, i])
+    mr = m[b][:, b].toarray() + mib.T @ x + x.T @ mib + x.T @ (mii @ x)
+    return lu, kii, mii, x, mib, 0.5 * (kr + kr.T), 0.5 * (mr + mr.T)
+
+
+def guyan(model: FEModel, node_rows) -> ReducedModel:
+    """Guyan (static) condensation of ``model`` to the translations of the interface node rows."""
+    rows, b, i, layout = _partition(model, node_rows)
+    *_, kr, mr = _condense(model, b, i)
+    return ReducedModel("guyan", kr, mr, model.node_ids[rows], model.node_xyz[rows], layout, b.size,
+                        model.n_rigid, np.zeros(0))
+
+
+def craig_bampton(model: FEModel, node_rows, n_fixed_modes: int) -> ReducedModel:
+    """Craig-Bampton reduction: interface translations + ``n_fixed_modes`` fixed-interface modes."""
+    n_q = int(n_fixed_modes)
+    if n_q < 0:
+        raise SpecError(f"Craig-Bampton: n_fixed_modes={n_fixed_modes} must be >= 0")
+    rows, b, i, layout = _partition(model, node_rows)
+    lu, kii, mii, x, mib, kr, mr = _condense(model, b, i)
+    if n_q == 0:
+        return ReducedModel("craig-bampton", kr, mr, model.node_ids[rows], model.node_xyz[rows], layout,
+                            b.size, model.n_rigid, np.zeros(0))
+    if n_q >= i.size - 1:
+        raise SpecError(f"Craig-Bampton: n_fixed_modes={n_q} must be < {i.size - 1} (interior DOFs)")
+    opinv = spla.LinearOperator(kii.shape, matvec=lu.solve, dtype=float)
+    lam, phi = spla.eigsh(kii, k=n_q, M=mii, sigma=0.0, which="LM", OPinv=opinv)
+    order = np.argsort(lam)
+    lam, phi = lam[order], phi[:, order]
+    phi = phi / np.sqrt(np.einsum("in,in->n", phi, mii @ phi))
+    mbq = (mib.T + x.T @ mii) @ phi
+    nb = b.size
+    k_full = np.zeros((nb + n_q, nb + n_q))
+    k_full[:nb, :nb] = kr
+    k_full[nb:, nb:] = np.diag(lam)
+    m_full = np.eye(nb + n_q)
+    m_full[:nb, :nb] = mr
+    m_full[:nb, nb:] = mbq
+    m_full[nb:, :nb] = mbq.T
+    return ReducedModel("craig-bampton", k_full, m_full, model.node_ids[rows], model.node_xyz[rows], layout,
+                        nb, model.n_rigid, np.sqrt(np.abs(lam)) / (2 * np.pi))
+
+
+def reduced_modes(reduced: ReducedModel, n_modes: int | None = None, labels=None) -> ModalData:
+    """Free-free elastic modes of the reduced model at its interface nodes (rigid modes dropped).
+
+    Shapes are mass-normalised with the reduced mass, i.e. modal mass 1 kg in the full model too.
+    """
+    lam, vec = sla.eigh(reduced.stiffness, reduced.mass)
+    modes = split_rigid(lam, vec, reduced.n_rigid, f"{reduced.method} reduced modes")
+    n = modes.frequencies_hz.size if n_modes is None else int(n_modes)
+    if not 1 <= n <= modes.frequencies_hz.size:
+        raise AnalysisError(f"reduced modes: n_modes={n_modes} must be in 1..{modes.frequencies_hz.size} "
+                            f"(the {reduced.method} model's elastic modes)")
+    phi = modes.vectors[: reduced.n_boundary, :n]
+    shapes = np.zeros(reduced.layout.shape + (n,))
+    have = reduced.layout >= 0
+    shapes[have] = phi[reduced.layout[have]]
+    if labels is None:
+        labels = [f"mode {k + 1}" for k in range(n)]
+    return ModalData(modes.frequencies_hz[:n], labels, reduced.node_ids, reduced.node_xyz, shapes)
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion between the columns of a (d, n) and b (d, m): (n, m) in [0, 1]."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    num = np.abs(a.T @ b) ** 2
+    den = np.outer(np.einsum("dn,dn->n", a, a), np.einsum("dm,dm->m", b, b))
+    return num / np.where(den > 0, den, np.inf)
+
+
+@dataclass(frozen=True, eq=False)
+class ModeComparison:
+    """Original vs reduced modes, paired by order (as in the paper's Table 2).
+
+    ``error_percent = (f_original - f_reduced) / f_original * 100`` (negative when the reduced model is
+    stiffer, the paper's sign). ``mac`` is the full (n_original, n_reduced) MAC matrix on the interface
+    translations; ``mac_diagonal`` the MAC of each pair; ``best_match`` the reduced mode of highest MAC.
+    """
+
+    labels: np.ndarray
+    original_hz: np.ndarray
+    reduced_hz: np.ndarray
+    error_percent: np.ndarray
+    mac: np.ndarray
+    mac_diagonal: np.ndarray
+    best_match: np.ndarray
+
+    def table(self) -> str:
+        """A plain-text table: No., label, original, reduced, error %, MAC."""
+        lines = [f"{'No.':>3}  {'mode':<24} {'original Hz':>11} {'reduced Hz':>10} {'error %':>8} {'MAC':>6}"]
+        for k in range(self.original_hz.size):
+            lines.append(f"{k + 1:>3}  {self.labels[k]:<24} {self.original_hz[k]:>11.2f} "
+                         f"{self.reduced_hz[k]:>10.2f} {self.error_percent[k]:>8.2f} {self.mac_diagonal[k]:>6.3f}")
+        return "\n".join(lines)
+
+
+def compare_modes(original: ModalData, reduced: ModalData, n_modes: int | None = None) -> ModeComparison:
+    """Compare the first ``n_modes`` modes of ``original`` (restricted to the reduced model's nodes)."""
+    orig = original.select_nodes(reduced.node_ids)
+    n = min(orig.n_modes, reduced.n_modes) if n_modes is None else int(n_modes)
+    if not 1 <= n <= min(orig.n_modes, reduced.n_modes):
+        raise AnalysisError(f"compare modes: n_modes={n_modes} must be in 1..{min(orig.n_modes, reduced.n_modes)}")
+    a = orig.shapes[:, :, :n].reshape(-1, n)
+    b = reduced.shapes[:, :, :n].reshape(-1, n)
+    m = mac(a, b)
+    fo, fr = orig.frequencies_hz[:n], reduced.frequencies_hz[:n]
+    return ModeComparison(orig.labels[:n], fo, fr, (fo - fr) / fo * 100.0, m, np.diag(m).copy(),
+                          np.argmax(m, axis=1))
