@@ -1,0 +1,1 @@
+"""Figures (matplotlib, imported lazily). Nothing outside this package imports matplotlib."""
