@@ -1,0 +1,312 @@
+"""Frequency response functions of a :class:`~railvib.core.system.LinearSystem`.
+
+For harmonic inputs ``w = W e^{iωt}`` the outputs are ``y = H(ω) W`` with, from the equation of
+motion ``M q'' + C q' + K q = B0 w + B1 w'``::
+
+    Z(ω) = K + iω C − ω² M,    X = Z⁻¹ (B0 + iω B1),
+    H(ω) = (Sd + iω Sv − ω² Sa) X + Td + iω Tv.
+
+Two methods give the same ``H``:
+
+``"direct"``
+    One complex dense solve per frequency, done as stacked :func:`numpy.linalg.solve` calls on
+    ``(frequency, n, n)`` blocks. The reference path: exact up to rounding, O(nf n³).
+``"modal"`` (default)
+    Superposition of complex modes, O(n³) once plus O(nf · 2n · p · m). For symmetric ``M`` and ``K``
+    the real undamped modes ``Φ`` (``ΦᵀMΦ = I``, ``ΦᵀKΦ = Ω²``) first transform the system; the
+    damping is kept as the **full** projected matrix ``ΦᵀCΦ`` (suspension dampers couple the modes).
+    The first-order form in the scaled modal state ``x = [Ω η, η' − ΦᵀB1 w]`` is then diagonalised;
+    scaling the displacement part by ``Ω`` makes the eigenvector matrix close to unitary for light
+    damping, which is what keeps the accuracy of a large model (diagonalising the raw state matrix
+    of an FE model lost digits). Non-symmetric systems diagonalise the balanced state matrix.
+
+    The modal result is checked: when the normalised eigenvector matrix has a condition number
+    above ``MODAL_MAX_CONDITION`` (near-defective modes: critical damping, undamped rigid-body
+    modes), or when a direct solve at a few check frequencies differs by more than ``MODAL_RTOL``
+    of the peak ``|H|``, the function falls back to ``"direct"`` and says so in ``attrs``.
+
+Accuracy is relative to the peak of each (output, input) pair over the frequencies asked for:
+deep in a roll-off (a long chain's transmissibility falls far below the peak) the modal sum of
+residues cannot resolve values below about ``1e-12`` of the peak; ask for ``"direct"`` there.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import xarray as xr
+
+from railvib.core.system import LinearSystem, OutputSet
+from railvib.errors import AnalysisError
+
+__all__ = ["MODAL_MAX_CONDITION", "MODAL_RTOL", "ModalForm", "frequency_response", "modal_form"]
+
+MODAL_MAX_CONDITION = 1e8
+"""Largest condition number of the (column-normalised) eigenvector matrix the modal method accepts."""
+
+MODAL_RTOL = 1e-8
+"""Largest discrepancy, relative to the peak ``|H|``, between modal and direct at the check frequencies."""
+
+_N_CHECK = 6  # check frequencies of the modal method
+_CHUNK_BYTES = 64 * 2**20  # memory per frequency block of intermediate arrays
+
+
+@dataclass(frozen=True, eq=False)
+class ModalForm:
+    """A first-order system diagonalised as ``x = V ξ``: ``ξ' = λ ξ + R w``, ``y = L ξ + D w + E w'``.
+
+    Attributes
+    ----------
+    lam
+        Complex eigenvalues (N,) in rad/s.
+    vectors
+        Eigenvectors ``V`` (N x N) of the (scaled) state matrix ``a`` (columns of unit norm).
+    a, b, c, d, e
+        The real first-order form the modes diagonalise; ``x' = a x + b w``, ``y = c x + d w + e w'``.
+    left, right
+        ``L = c V`` (p x N) and ``R = V⁻¹ b`` (N x m).
+    condition
+        2-norm condition number of ``V``.
+    basis
+        ``"undamped modes"`` (scaled modal state) or ``"state space"`` (balanced physical state).
+    """
+
+    lam: np.ndarray
+    vectors: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    e: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    condition: float
+    basis: str
+
+
+def _is_symmetric(a: np.ndarray) -> bool:
+    return bool(np.allclose(a, a.T, rtol=0.0, atol=1e-12 * max(np.abs(a).max(), 1e-300)))
+
+
+def _undamped_first_order(system: LinearSystem, out: OutputSet, cols: list[int]):
+    """Scaled first-order form in undamped modal coordinates, or ``None`` if M, K are unsuitable."""
+    m, k = system.m, system.k
+    if not (_is_symmetric(m) and _is_symmetric(k)):
+        return None
+    try:
+        w2, phi = scipy.linalg.eigh(k, m)
+    except np.linalg.LinAlgError:  # M not positive definite
+        return None
+    n = system.n
+    omega = np.sqrt(np.clip(w2, 0.0, None))
+    s = np.where(omega > 1e-9 * max(omega.max(), 1e-300), omega, 1.0)  # rigid-body modes stay unscaled
+    cm = phi.T @ system.c @ phi
+    p0, p1 = phi.T @ system.b0[:, cols], phi.T @ system.b1[:, cols]
+    dd, dv, da = out.sd @ phi, out.sv @ phi, out.sa @ phi
+    a = np.block([[np.zeros((n, n)), np.diag(s)], [-np.diag(w2 / s), -cm]])
+    b = np.vstack([s[:, None] * p1, p0 - cm @ p1])
+    c = np.hstack([(dd - da * w2) / s, dv - da @ cm])
+    d = out.td[:, cols] + dv @ p1 + da @ (p0 - cm @ p1)
+    e = out.tv[:, cols] + da @ p1
+    return a, b, c, d, e
+
+
+def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] | None = None) -> ModalForm:
+    """Diagonalise the first-order form of ``system`` for ``outputs`` and ``inputs`` (see module notes).
+
+    Parameters
+    ----------
+    system
+        The linear system.
+    outputs
+        Outputs (p rows).
+    inputs
+        Input names (columns of ``w``); ``None`` for all inputs in the system's order.
+
+    Returns
+    -------
+    ModalForm
+        The complex modes with their output (left) and input (right) factors.
+    """
+    cols = _input_columns(system, inputs)
+    _check_outputs(system, outputs)
+    form = _undamped_first_order(system, outputs, cols)
+    if form is not None:
+        a, b, c, d, e = form
+        basis = "undamped modes"
+    else:
+        sub = OutputSet(outputs.names, outputs.quantities, outputs.sd, outputs.sv, outputs.sa,
+                        outputs.td[:, cols], outputs.tv[:, cols])
+        ss = _state_space(system, sub, cols)
+        a_bal, (scale, _perm) = scipy.linalg.matrix_balance(ss.a, permute=False, separate=True)
+        a, b, c, d, e = a_bal, ss.b / scale[:, None], ss.c * scale[None, :], ss.d, ss.e
+        basis = "state space"
+    lam, v = scipy.linalg.eig(a)
+    v = v / np.linalg.norm(v, axis=0)
+    cond = float(np.linalg.cond(v))
+    right = np.linalg.solve(v, b) if np.isfinite(cond) and cond < 1e15 else np.full(b.shape, np.nan, complex)
+    return ModalForm(lam, v, a, b, c, d, e, c @ v, right, cond, basis)
+
+
+def _state_space(system: LinearSystem, outputs: OutputSet, cols: list[int]):
+    """``system.state_space`` for a subset of the inputs."""
+    sub = LinearSystem(system.dofs, system.dof_body, system.dof_motion, system.m, system.c, system.k,
+                       tuple(system.inputs[j] for j in cols), system.b0[:, cols], system.b1[:, cols])
+    return sub.state_space(outputs)
+
+
+def _input_columns(system: LinearSystem, inputs: Sequence[str] | None) -> list[int]:
+    if inputs is None:
+        cols = list(range(len(system.inputs)))
+    elif isinstance(inputs, str):
+        raise AnalysisError(f"inputs={inputs!r}: expected a sequence of input names, not one string")
+    else:
+        cols = [system.input_index(name) for name in inputs]
+    if not cols:
+        raise AnalysisError("inputs: expected at least one input; the system has none or none were named")
+    return cols
+
+
+def _check_outputs(system: LinearSystem, outputs: OutputSet) -> None:
+    n, m = system.n, len(system.inputs)
+    for name, mat, width in (("sd", outputs.sd, n), ("sv", outputs.sv, n), ("sa", outputs.sa, n),
+                             ("td", outputs.td, m), ("tv", outputs.tv, m)):
+        if mat.ndim != 2 or mat.shape != (len(outputs.names), width):
+            raise AnalysisError(f"outputs.{name}: shape {mat.shape}, expected ({len(outputs.names)}, {width}) "
+                                f"for {n} DOFs and {m} inputs")
+
+
+def _chunks(nf: int, bytes_per_freq: int):
+    step = max(1, _CHUNK_BYTES // max(bytes_per_freq, 1))
+    for start in range(0, nf, step):
+        yield slice(start, min(nf, start + step))
+
+
+def _direct(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.ndarray) -> np.ndarray:
+    """H as (nf, p, m) by stacked dense solves."""
+    n, p, nm = system.n, len(out.names), len(cols)
+    b0, b1 = system.b0[:, cols], system.b1[:, cols]
+    td, tv = out.td[:, cols], out.tv[:, cols]
+    h = np.empty((omega.size, p, nm), complex)
+    for sl in _chunks(omega.size, 16 * (2 * n * n + 2 * n * nm)):
+        w = omega[sl, None, None]
+        z = system.k[None] + 1j * w * system.c[None] - w**2 * system.m[None]
+        x = np.linalg.solve(z, b0[None] + 1j * w * b1[None])
+        h[sl] = out.sd @ x + 1j * w * (out.sv @ x) - w**2 * (out.sa @ x) + td[None] + 1j * w * tv[None]
+    return h
+
+
+def _modal(form: ModalForm, omega: np.ndarray) -> np.ndarray:
+    """H as (nf, p, m) by superposition of the complex modes (one matrix product per block)."""
+    p, nm = form.d.shape
+    residues = (form.left[:, :, None] * form.right[None, :, :]).transpose(1, 0, 2).reshape(-1, p * nm)
+    h = np.empty((omega.size, p, nm), complex)
+    for sl in _chunks(omega.size, 16 * (form.lam.size + p * nm)):
+        w = omega[sl]
+        g = 1.0 / (1j * w[:, None] - form.lam[None, :])
+        h[sl] = (g @ residues).reshape(-1, p, nm) + form.d[None] + 1j * w[:, None, None] * form.e[None]
+    return h
+
+
+def _modal_discrepancy(system, out, cols, omega, h_modal) -> float:
+    """Largest |H_modal − H_direct| at a few frequencies, relative to each pair's peak |H_modal|."""
+    idx = np.unique(np.linspace(0, omega.size - 1, min(_N_CHECK, omega.size)).round().astype(int))
+    peak = np.abs(h_modal).max(axis=0)
+    h_ref = _direct(system, out, cols, omega[idx])
+    diff = np.abs(h_modal[idx] - h_ref).max(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0))
+    return float(np.nan_to_num(rel, nan=np.inf).max())
+
+
+def frequency_response(
+    system: LinearSystem,
+    inputs: Sequence[str] | None,
+    outputs: OutputSet,
+    freq: np.ndarray,
+    method: str = "modal",
+) -> xr.Dataset:
+    """Complex frequency response ``H`` of ``outputs`` to ``inputs`` at frequencies ``freq``.
+
+    Parameters
+    ----------
+    system
+        The linear system.
+    inputs
+        Names of the inputs (the ``input`` dimension); ``None`` for all, in the system's order.
+    outputs
+        The outputs (the ``output`` dimension), e.g. ``system.output_set([...])``.
+    freq
+        Frequencies in Hz, 1-D, finite and ≥ 0 (a zero frequency needs a system without rigid-body modes).
+    method
+        ``"modal"`` (default; falls back to ``"direct"`` when its accuracy cannot be ensured) or ``"direct"``.
+
+    Returns
+    -------
+    xarray.Dataset
+        Variable ``H`` (complex, dims ``output, input, frequency``) with the unit of each pair in the
+        coordinate ``unit`` (``"m/s^2/N"``, ``"m/m"``), coordinates ``frequency`` (Hz), ``omega`` (rad/s),
+        ``quantity``, ``output_unit``, ``input_kind`` and ``input_unit``. ``attrs`` hold the method used,
+        the one asked for, and for the modal method the eigenvector condition number, the check
+        discrepancy and, where it happened, the reason for falling back to direct solves.
+
+    Raises
+    ------
+    AnalysisError
+        On a bad method, frequency vector, or outputs that do not fit the system.
+    """
+    if method not in ("modal", "direct"):
+        raise AnalysisError(f"method={method!r}: expected 'modal' or 'direct'")
+    f = np.asarray(freq, dtype=float)
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise AnalysisError(f"freq: expected a non-empty 1-D array of finite frequencies >= 0 Hz, got shape {f.shape}")
+    cols = _input_columns(system, inputs)
+    _check_outputs(system, outputs)
+    omega = 2 * np.pi * f
+    attrs: dict[str, object] = {"method_requested": method}
+    h = None
+    if method == "modal":
+        form = modal_form(system, outputs, [system.inputs[j].name for j in cols])
+        attrs.update(modal_basis=form.basis, eigenvector_condition=form.condition)
+        if not form.condition <= MODAL_MAX_CONDITION:
+            attrs["fallback"] = (f"eigenvector condition number {form.condition:.3g} > {MODAL_MAX_CONDITION:.0e}; "
+                                 "used direct solves")
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                h_modal = _modal(form, omega)
+            err = _modal_discrepancy(system, outputs, cols, omega, h_modal)
+            attrs["modal_check_discrepancy"] = err
+            if err <= MODAL_RTOL:
+                h = h_modal
+            else:
+                attrs["fallback"] = (f"modal and direct differ by {err:.3g} of the peak at check frequencies "
+                                     f"(> {MODAL_RTOL:.0e}); used direct solves")
+    if h is None:
+        h = _direct(system, outputs, cols, omega)
+    attrs["method"] = "modal" if (method == "modal" and "fallback" not in attrs) else "direct"
+    return _dataset(system, outputs, cols, f, omega, h, attrs)
+
+
+def _dataset(system, outputs, cols, f, omega, h, attrs) -> xr.Dataset:
+    ins = [system.inputs[j] for j in cols]
+    unit = np.array([[f"{ou}/{i.unit}" for i in ins] for ou in outputs.units], dtype=str)
+    ds = xr.Dataset(
+        {"H": (("output", "input", "frequency"), np.ascontiguousarray(h.transpose(1, 2, 0)),
+               {"long_name": "frequency response", "units": "output unit per input unit (see coordinate unit)"})},
+        coords={
+            "output": ("output", list(outputs.names)),
+            "input": ("input", [i.name for i in ins]),
+            "frequency": ("frequency", f, {"units": "Hz"}),
+            "omega": ("frequency", omega, {"units": "rad/s"}),
+            "quantity": ("output", list(outputs.quantities)),
+            "output_unit": ("output", list(outputs.units)),
+            "input_kind": ("input", [i.kind for i in ins]),
+            "input_unit": ("input", [i.unit for i in ins]),
+            "unit": (("output", "input"), unit),
+        },
+        attrs={"analysis": "frequency response", "convention": "w = W exp(i omega t), y = H W", **attrs},
+    )
+    return ds
