@@ -1,0 +1,125 @@
+"""Figures of measured-signal analyses: spectra with peaks and harmonic families, transfer functions.
+
+matplotlib is imported inside the functions; figures are built as :class:`matplotlib.figure.Figure`
+objects without pyplot, on the Agg backend, so they work without a screen and never open a window.
+Each function returns the Figure; save it with ``fig.savefig(path)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _figure(**kwargs):
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    return Figure(**kwargs)
+
+
+def plot_spectrum(
+    spectrum,
+    peaks=None,
+    harmonics=None,
+    *,
+    db: bool = False,
+    log_y: bool | None = None,
+    f_max: float | None = None,
+    title: str | None = None,
+):
+    """A spectrum with its peaks marked and harmonic families coloured and labelled.
+
+    Parameters
+    ----------
+    spectrum
+        Amplitude spectrum or PSD (DataArray over ``frequency``).
+    peaks
+        Peak table from :func:`railvib.measurement.find_peaks` (marked in grey), optional.
+    harmonics
+        :class:`railvib.measurement.HarmonicAnalysis`; its families are drawn in colours with their
+        order numbers, unassigned peaks in grey. Overrides ``peaks``.
+    db
+        Plot ``20 log10`` (amplitude) or ``10 log10`` (PSD) levels.
+    log_y
+        Logarithmic y axis (default: True for a PSD, False otherwise; ignored with ``db``).
+    f_max
+        Hz; upper limit of the frequency axis.
+    """
+    freqs = np.asarray(spectrum["frequency"].values)
+    values = np.asarray(spectrum.values, dtype=float)
+    unit = str(spectrum.attrs.get("units", ""))
+    power = str(spectrum.attrs.get("kind", "")).startswith("psd")
+    scale = 10.0 if power else 20.0
+
+    def level(v):
+        v = np.asarray(v, dtype=float)
+        return scale * np.log10(np.maximum(v, np.finfo(float).tiny)) if db else v
+
+    fig = _figure(figsize=(8, 4.5))
+    ax = fig.add_subplot()
+    ax.plot(freqs, level(values), color="0.25", lw=0.8, label=str(spectrum.name or "spectrum"))
+    if harmonics is not None:
+        peaks = harmonics.peaks
+    if peaks is not None and peaks.sizes.get("peak", 0):
+        fam = peaks["family"].values if "family" in peaks else np.full(peaks.sizes["peak"], -1)
+        other = fam < 0
+        ax.plot(peaks["frequency"].values[other], level(peaks["amplitude"].values[other]), "v",
+                color="0.5", ms=6, label="peak")
+    if harmonics is not None:
+        colours = [f"C{i}" for i in range(10)]
+        for i, family in enumerate(harmonics.families):
+            c = colours[i % len(colours)]
+            f, a = np.array(family.frequencies), level(family.amplitudes)
+            ax.plot(f, a, "o", mfc="none", mec=c, ms=9, mew=1.5, label=family.label)
+            for fi, ai, n in zip(f, a, family.orders):
+                ax.annotate(f"{n}×", (fi, ai), textcoords="offset points", xytext=(0, 8),
+                            ha="center", fontsize=8, color=c)
+    ax.set_xlabel("frequency (Hz)")
+    kind = "PSD" if power else "amplitude"
+    ax.set_ylabel(f"{kind} (dB re 1 {unit})" if db else f"{kind} ({unit})")
+    if not db and (power if log_y is None else log_y):
+        ax.set_yscale("log")
+    ax.set_xlim(freqs[0], f_max if f_max is not None else freqs[-1])
+    ax.set_title(title or str(spectrum.attrs.get("long_name", "")))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_transfer(tf, estimator: str = "H1", *, f_max: float | None = None, db: bool = False,
+                  title: str | None = None):
+    """Magnitude of a transfer-function estimate above its coherence.
+
+    Parameters
+    ----------
+    tf
+        Dataset from :func:`railvib.measurement.transfer_function`.
+    estimator
+        ``"H1"``, ``"H2"`` or ``"both"``.
+    """
+    freqs = np.asarray(tf["frequency"].values)
+    names = ("H1", "H2") if estimator == "both" else (estimator,)
+    fig = _figure(figsize=(8, 5.5))
+    ax_mag, ax_coh = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for name in names:
+        mag = np.abs(tf[name].values)
+        ax_mag.plot(freqs, 20 * np.log10(np.maximum(mag, np.finfo(float).tiny)) if db else mag,
+                    lw=0.9, label=name)
+    unit = str(tf["H1"].attrs.get("units", ""))
+    ax_mag.set_ylabel(f"|H| (dB re 1 {unit})" if db else f"|H| ({unit})")
+    if not db:
+        ax_mag.set_yscale("log")
+    ax_mag.grid(True, which="both", alpha=0.3)
+    ax_mag.legend(fontsize=8)
+    ax_mag.set_title(title or f"{tf.attrs.get('input', 'input')} → {tf.attrs.get('output', 'output')}")
+    ax_coh.plot(freqs, tf["coherence"].values, color="C2", lw=0.9)
+    ax_coh.set_ylim(0, 1.05)
+    ax_coh.set_ylabel("coherence")
+    ax_coh.set_xlabel("frequency (Hz)")
+    ax_coh.grid(True, alpha=0.3)
+    ax_coh.set_xlim(freqs[0], f_max if f_max is not None else freqs[-1])
+    fig.tight_layout()
+    return fig
