@@ -1,0 +1,97 @@
+"""``railvib frf`` and ``railvib simulate``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from railvib.cli.common import add_vehicle, print_json, vehicle_from_args
+from railvib.errors import AnalysisError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("frf", help="frequency response from one input to outputs (per N or per m, SI)")
+    add_vehicle(p)
+    p.add_argument("--input", required=True, help="force:UNIT, airspring or wheelset:N (1-4, front first)")
+    p.add_argument("--output", action="append", required=True, dest="outputs",
+                   help="displacement|velocity|acceleration:carbody@X|:UNIT|:UNIT.frame|:bogieN, or force:UNIT.mounts "
+                        "(repeatable)")
+    p.add_argument("--fmin", type=float, default=0.1, help="lowest frequency, Hz (default 0.1)")
+    p.add_argument("--fmax", type=float, default=100.0, help="highest frequency, Hz (default 100)")
+    p.add_argument("--points", type=int, default=1000, help="number of frequencies (default 1000)")
+    p.add_argument("--log", action="store_true", help="log-spaced frequencies (default linear)")
+    p.add_argument("--method", choices=("modal", "direct"), default="modal")
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    p.add_argument("-o", "--out", metavar="FILE.nc", help="save the result as NetCDF")
+    p.set_defaults(func=cmd_frf)
+
+    p = sub.add_parser("simulate", help="time response from rest to excitations (exact discretisation)")
+    add_vehicle(p)
+    p.add_argument("--excitation", action="append", required=True, dest="excitations",
+                   help="unbalance:UNIT:U=..,f=.. | unbalance:UNIT:U=..,f0=..,f1=..,duration=.. | "
+                        "impact:UNIT:amplitude=..,duration=..,period=.. | sine:airspring:amplitude=..,f=.. | "
+                        "csv:UNIT:PATH (repeatable; they superpose)")
+    p.add_argument("--output", action="append", required=True, dest="outputs", help="as for frf (repeatable)")
+    p.add_argument("--duration", type=float, required=True, help="s")
+    p.add_argument("--dt", type=float, default=0.001, help="time step, s (default 0.001)")
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    p.add_argument("-o", "--out", metavar="FILE.nc", help="save the result as NetCDF")
+    p.set_defaults(func=cmd_simulate)
+
+
+def frequencies(fmin: float, fmax: float, points: int, log: bool = False) -> np.ndarray:
+    if not (np.isfinite(fmin) and np.isfinite(fmax) and 0 <= fmin < fmax):
+        raise AnalysisError(f"--fmin {fmin:g} --fmax {fmax:g}: expected 0 <= fmin < fmax")
+    if points < 2:
+        raise AnalysisError(f"--points {points}: expected at least 2")
+    if log:
+        if fmin <= 0:
+            raise AnalysisError(f"--fmin {fmin:g}: a log-spaced range needs fmin > 0")
+        return np.geomspace(fmin, fmax, points)
+    return np.linspace(fmin, fmax, points)
+
+
+def cmd_frf(args) -> int:
+    from railvib.evaluation.vehicle_response import vehicle_frf
+
+    spec = vehicle_from_args(args)
+    f = frequencies(args.fmin, args.fmax, args.points, args.log)
+    ds = vehicle_frf(spec, [args.input], args.outputs, f, args.method)
+    if args.out:
+        from railvib.io.netcdf import save_dataset
+
+        save_dataset(ds, args.out)
+    if args.json or not args.out:
+        h = ds["H"].isel(input=0)
+        if args.json:
+            print_json({"frequency_hz": f.tolist(), "responses": {
+                name: {"real": h.sel(output=name).values.real.tolist(), "imag": h.sel(output=name).values.imag.tolist()}
+                for name in args.outputs}})
+        else:
+            for name in args.outputs:
+                mag = np.abs(h.sel(output=name).values)
+                i = int(np.argmax(mag))
+                unit = str(np.ravel(ds["unit"].sel(output=name).values)[0]) if "unit" in ds.coords else ""
+                print(f"{name}: peak {mag[i]:.4g} {unit} at {f[i]:.3f} Hz")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from railvib.evaluation.vehicle_response import simulate
+    from railvib.excitation import parse_excitation
+
+    spec = vehicle_from_args(args)
+    exc = [parse_excitation(e) for e in args.excitations]
+    ds = simulate(spec, exc, args.outputs, args.duration, args.dt)
+    if args.out:
+        from railvib.io.netcdf import save_dataset
+
+        save_dataset(ds, args.out)
+    y = ds["y"]
+    if args.json:
+        print_json({"time_s": ds["time"].values.tolist(),
+                    "responses": {name: y.sel(output=name).values.tolist() for name in args.outputs}})
+    elif not args.out:
+        for name in args.outputs:
+            v = y.sel(output=name).values
+            print(f"{name}: peak {np.max(np.abs(v)):.4g}, r.m.s. {np.sqrt(np.mean(v**2)):.4g}")
+    return 0
