@@ -193,7 +193,10 @@ def _direct(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.nda
     h = np.empty((omega.size, p, nm), complex)
     for sl in _chunks(omega.size, 16 * (2 * n * n + 2 * n * nm)):
         w = omega[sl, None, None]
-        z = system.k[None] + 1j * w * system.c[None] - w**2 * system.m[None]
+        z = np.empty((w.shape[0], n, n), complex)  # K - ω² M + iω C, written in place
+        np.multiply(-(w**2), system.m, out=z.real)
+        z.real += system.k
+        np.multiply(w, system.c, out=z.imag)
         x = np.linalg.solve(z, b0[None] + 1j * w * b1[None])
         h[sl] = out.sd @ x + 1j * w * (out.sv @ x) - w**2 * (out.sa @ x) + td[None] + 1j * w * tv[None]
     return h
