@@ -18,7 +18,10 @@ from railvib.measurement.units import STANDARD_GRAVITY, to_si
 def record() -> Record:
     return synthetic_record(
         {"equipment_z": [Tone(10.0, 0.8), Tone(20.0, 0.3)], "carbody_z": [Tone(10.0, 0.05)]},
-        duration=2.0, sample_rate=1000.0, noise=0.01, seed=1,
+        duration=2.0,
+        sample_rate=1000.0,
+        noise=0.01,
+        seed=1,
     )
 
 
@@ -52,7 +55,9 @@ def test_csv_units_in_brackets_converted_to_si(tmp_path):
     t = np.arange(200) / 500.0
     a = 0.1 * np.sin(2 * np.pi * 12 * t)
     rows = "\n".join(f"{ti:.6f},{ai:.9f},{1000 * ai:.9f},{ai:.9f}" for ti, ai in zip(t, a))
-    path = _write(tmp_path / "g.csv", "# cooling unit test\ntime [s],eq [g],cb [mm/s^2],raw [m/s²]\n" + rows + "\n")
+    path = _write(
+        tmp_path / "g.csv", "# cooling unit test\ntime [s],eq [g],cb [mm/s^2],raw [m/s²]\n" + rows + "\n"
+    )
     rec = read_record(path)
     assert rec.sample_rate == 500.0
     np.testing.assert_allclose(rec.values("eq"), a * STANDARD_GRAVITY, atol=1e-8)
@@ -104,12 +109,25 @@ def test_uff58_written_by_pyuff_is_read(tmp_path):
     uff.write_sets(
         [
             pyuff.prepare_58(
-                func_type=1, id1=name, rsp_node=i + 1, rsp_dir=3, ref_node=0, ref_dir=0, data=scale * x, x=t,
-                abscissa_spacing=1, abscissa_spec_data_type=17, ordinate_spec_data_type=12,
-                orddenom_spec_data_type=0, z_axis_spec_data_type=0, abscissa_axis_units_lab="s",
+                func_type=1,
+                id1=name,
+                rsp_node=i + 1,
+                rsp_dir=3,
+                ref_node=0,
+                ref_dir=0,
+                data=scale * x,
+                x=t,
+                abscissa_spacing=1,
+                abscissa_spec_data_type=17,
+                ordinate_spec_data_type=12,
+                orddenom_spec_data_type=0,
+                z_axis_spec_data_type=0,
+                abscissa_axis_units_lab="s",
                 ordinate_axis_units_lab=unit,
             )
-            for i, (name, unit, scale) in enumerate([("eq_z", "m/s^2", 1.0), ("cb_z", "g", 1 / STANDARD_GRAVITY)])
+            for i, (name, unit, scale) in enumerate(
+                [("eq_z", "m/s^2", 1.0), ("cb_z", "g", 1 / STANDARD_GRAVITY)]
+            )
         ],
         mode="add",
     )

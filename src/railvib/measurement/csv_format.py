@@ -180,10 +180,11 @@ def read_csv(
         factor, si, known = to_si(units[t_idx] or "s")
         if si != "s":
             raise SpecError(
-                f"record file '{path}': time column '{names[t_idx]}' unit='{units[t_idx]}'; "
-                "expected s or ms"
+                f"record file '{path}': time column '{names[t_idx]}' unit='{units[t_idx]}'; expected s or ms"
             )
-        fs, t0 = _sample_rate_from_time(path, data[:, t_idx] * factor, first_line, names[t_idx], time_tolerance)
+        fs, t0 = _sample_rate_from_time(
+            path, data[:, t_idx] * factor, first_line, names[t_idx], time_tolerance
+        )
         if sample_rate is not None and abs(sample_rate - fs) > 1e-4 * fs:
             raise SpecError(
                 f"record file '{path}': sample_rate={sample_rate:g} Hz given but time column "

@@ -74,7 +74,9 @@ class HarmonicAnalysis:
         return plot_spectrum(spectrum, harmonics=self, **kwargs)
 
 
-def _match(f0: float, freqs: np.ndarray, free: np.ndarray, tol: float, abs_tol: float, max_order: int) -> dict:
+def _match(
+    f0: float, freqs: np.ndarray, free: np.ndarray, tol: float, abs_tol: float, max_order: int
+) -> dict:
     """Order → peak index for one fundamental, among the free peaks."""
     matched: dict[int, int] = {}
     idx = np.flatnonzero(free)

@@ -21,13 +21,14 @@ Interpolation between lines (``interpolation``):
   the larger neighbour to the peak line, the offset is ``δ = (2r − 1)/(1 + r)`` lines and the amplitude
   ``A = |X_k| / W(δ)``, ``W(δ) = sinc(δ)/(1 − δ²)`` the Hann kernel.
 - ``"quadratic"``: a parabola through the log magnitudes of the three lines (any window); for Hann the
-  amplitude error is below about 1.5 % at the worst offset.
+  amplitude error reaches 3.8 % half-way between lines (frequency error up to 0.016 line).
 - ``"none"``: the line itself (the default for flat-top windows, whose scalloping loss is < 0.1 %).
 """
 
 from __future__ import annotations
 
 import ast
+import itertools
 
 import numpy as np
 import scipy.signal as sig
@@ -69,7 +70,7 @@ def _leakage_envelope(window: str, n_lines: int) -> np.ndarray | None:
 def _noise_floor_db(level: np.ndarray, width: int) -> np.ndarray:
     n_blocks = max(1, level.size // width)
     edges = np.linspace(0, level.size, n_blocks + 1).astype(int)
-    medians = np.array([np.median(level[a:b]) for a, b in zip(edges[:-1], edges[1:])])
+    medians = np.array([np.median(level[a:b]) for a, b in itertools.pairwise(edges)])
     centres = 0.5 * (edges[:-1] + edges[1:] - 1)
     return np.interp(np.arange(level.size), centres, medians)
 
@@ -158,7 +159,7 @@ def find_peaks(
     scale = 10.0 if power else 20.0
     level = scale * np.log10(np.maximum(mag, np.finfo(float).tiny))
     k, props = sig.find_peaks(level, prominence=min_prominence_db)
-    floor = _noise_floor_db(level, max(16, int(round(floor_width / df))))
+    floor = _noise_floor_db(level, max(16, round(floor_width / df)))
     snr = level[k] - floor[k]
     keep = (snr >= min_snr_db) & (freqs[k] >= f_lo) & (freqs[k] <= f_hi)
     k, prom, snr = k[keep], props["prominences"][keep], snr[keep]

@@ -137,9 +137,7 @@ class Record:
         """Raise :class:`SpecError` listing the names that are not channels of this record."""
         missing = [n for n in names if n not in self.data.data_vars]
         if missing:
-            raise SpecError(
-                f"record: channels={missing} not found; expected one of {list(self.channels)}"
-            )
+            raise SpecError(f"record: channels={missing} not found; expected one of {list(self.channels)}")
 
     def require_band(self, f_max: float, key: str = "f_max") -> None:
         """Raise :class:`AnalysisError` if ``f_max`` (Hz) is above this record's Nyquist frequency."""
@@ -294,12 +292,15 @@ def read_record(
     else:
         expected = CSV_SUFFIXES + UFF_SUFFIXES + NETCDF_SUFFIXES
         raise SpecError(f"record file '{path}': suffix='{suffix}' is not known; expected one of {expected}")
-    if sample_rate is not None and suffix not in CSV_SUFFIXES:
-        if abs(sample_rate - record.sample_rate) > 1e-6 * record.sample_rate:
-            raise SpecError(
-                f"record file '{path}': sample_rate={sample_rate:g} Hz given but the file says "
-                f"{record.sample_rate:g} Hz; expected them to agree (or leave sample_rate out)"
-            )
+    if (
+        sample_rate is not None
+        and suffix not in CSV_SUFFIXES
+        and abs(sample_rate - record.sample_rate) > 1e-6 * record.sample_rate
+    ):
+        raise SpecError(
+            f"record file '{path}': sample_rate={sample_rate:g} Hz given but the file says "
+            f"{record.sample_rate:g} Hz; expected them to agree (or leave sample_rate out)"
+        )
     if channels is not None:
         record = record.select(channels)
     return record

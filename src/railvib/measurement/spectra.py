@@ -42,7 +42,7 @@ def _segment_length(record: Record, segment_duration: float | None, key: str) ->
         return record.n_samples
     if not np.isfinite(segment_duration) or segment_duration <= 0:
         raise AnalysisError(f"{key}={segment_duration} s; expected a duration > 0")
-    n = int(round(segment_duration * record.sample_rate))
+    n = round(segment_duration * record.sample_rate)
     if n > record.n_samples:
         raise AnalysisError(
             f"{key}={segment_duration:g} s is longer than the record ({record.duration:g} s); "
@@ -58,7 +58,7 @@ def _segment_length(record: Record, segment_duration: float | None, key: str) ->
 def _overlap_samples(nperseg: int, overlap: float) -> int:
     if not 0.0 <= overlap < 1.0:
         raise AnalysisError(f"overlap={overlap}; expected a fraction 0 <= overlap < 1")
-    return int(round(overlap * nperseg))
+    return round(overlap * nperseg)
 
 
 def segment_spectra(
@@ -105,7 +105,9 @@ def _crop(record: Record, freqs: np.ndarray, f_max: float | None) -> slice:
     return slice(0, int(np.searchsorted(freqs, f_max, side="right")))
 
 
-def _result(values, freqs, record, channel, unit, kind, window, nperseg, n_avg, dims=("frequency",), coords=None):
+def _result(
+    values, freqs, record, channel, unit, kind, window, nperseg, n_avg, dims=("frequency",), coords=None
+):
     attrs = {
         "units": unit,
         "kind": kind,
@@ -156,7 +158,15 @@ def amplitude_spectrum(
     freqs = np.fft.rfftfreq(nperseg, 1.0 / record.sample_rate)
     keep = _crop(record, freqs, f_max)
     return _result(
-        amp[keep], freqs[keep], record, channel, record.unit(channel), "amplitude", window, nperseg, len(starts)
+        amp[keep],
+        freqs[keep],
+        record,
+        channel,
+        record.unit(channel),
+        "amplitude",
+        window,
+        nperseg,
+        len(starts),
     )
 
 
@@ -182,7 +192,14 @@ def welch_psd(
     freqs = np.fft.rfftfreq(nperseg, 1.0 / record.sample_rate)
     keep = _crop(record, freqs, f_max)
     return _result(
-        psd[keep], freqs[keep], record, channel, power_unit(record.unit(channel)), "psd", window, nperseg,
+        psd[keep],
+        freqs[keep],
+        record,
+        channel,
+        power_unit(record.unit(channel)),
+        "psd",
+        window,
+        nperseg,
         len(starts),
     )
 
@@ -217,6 +234,15 @@ def spectrogram(
     keep = _crop(record, freqs, f_max)
     mid = record.time[0] + (starts + 0.5 * nperseg) / record.sample_rate
     return _result(
-        values[:, keep].T, freqs[keep], record, channel, unit, kind, window, nperseg, 1,
-        dims=("frequency", "time"), coords={"time": ("time", mid, {"units": "s"})},
+        values[:, keep].T,
+        freqs[keep],
+        record,
+        channel,
+        unit,
+        kind,
+        window,
+        nperseg,
+        1,
+        dims=("frequency", "time"),
+        coords={"time": ("time", mid, {"units": "s"})},
     )

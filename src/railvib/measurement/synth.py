@@ -24,12 +24,15 @@ class Tone:
     phase: float = 0.0
 
 
-def harmonic_tones(fundamental: float, amplitudes: Sequence[float], orders: Sequence[int] | None = None,
-                   phase: float = 0.3) -> list[Tone]:
+def harmonic_tones(
+    fundamental: float, amplitudes: Sequence[float], orders: Sequence[int] | None = None, phase: float = 0.3
+) -> list[Tone]:
     """Tones at ``n · fundamental`` (orders 1, 2, ... unless given), e.g. a rotor's unbalance family."""
     orders = list(range(1, len(amplitudes) + 1)) if orders is None else list(orders)
     if len(orders) != len(amplitudes):
-        raise SpecError(f"harmonic_tones: orders={orders} and {len(amplitudes)} amplitudes; expected equal length")
+        raise SpecError(
+            f"harmonic_tones: orders={orders} and {len(amplitudes)} amplitudes; expected equal length"
+        )
     return [Tone(n * fundamental, a, phase * n) for n, a in zip(orders, amplitudes)]
 
 
@@ -55,7 +58,7 @@ def synthetic_record(
     seed
         Seed of :func:`numpy.random.default_rng`, so records are reproducible.
     """
-    n = int(round(duration * sample_rate))
+    n = round(duration * sample_rate)
     t = np.arange(n) / sample_rate
     rng = np.random.default_rng(seed)
     data = {}

@@ -63,7 +63,14 @@ def transfer_function(
     noverlap = _overlap_samples(nperseg, overlap)
     x, y = record.values(input), record.values(output)
     det = False if detrend is None else detrend
-    kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, detrend=det, scaling="density")
+    kw = {
+        "fs": fs,
+        "window": window,
+        "nperseg": nperseg,
+        "noverlap": noverlap,
+        "detrend": det,
+        "scaling": "density",
+    }
     f, gxx = sig.welch(x, **kw)
     _, gyy = sig.welch(y, **kw)
     _, gxy = sig.csd(x, y, **kw)

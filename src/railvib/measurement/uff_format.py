@@ -56,7 +56,7 @@ def read_uff58(path: str | Path) -> Record:
         uff = pyuff.UFF(str(path))
         types = list(uff.get_set_types())
         sets = uff.read_sets() if types else []
-    except Exception as exc:  # pyuff raises bare Exceptions on malformed files
+    except Exception as exc:  # noqa: BLE001 - pyuff raises bare Exceptions on malformed files
         raise SpecError(f"record file '{path}': not readable as UFF ({exc}); expected a UFF file") from None
     if isinstance(sets, dict):
         sets = [sets]

@@ -65,8 +65,14 @@ def plot_spectrum(
     if peaks is not None and peaks.sizes.get("peak", 0):
         fam = peaks["family"].values if "family" in peaks else np.full(peaks.sizes["peak"], -1)
         other = fam < 0
-        ax.plot(peaks["frequency"].values[other], level(peaks["amplitude"].values[other]), "v",
-                color="0.5", ms=6, label="peak")
+        ax.plot(
+            peaks["frequency"].values[other],
+            level(peaks["amplitude"].values[other]),
+            "v",
+            color="0.5",
+            ms=6,
+            label="peak",
+        )
     if harmonics is not None:
         colours = [f"C{i}" for i in range(10)]
         for i, family in enumerate(harmonics.families):
@@ -74,8 +80,15 @@ def plot_spectrum(
             f, a = np.array(family.frequencies), level(family.amplitudes)
             ax.plot(f, a, "o", mfc="none", mec=c, ms=9, mew=1.5, label=family.label)
             for fi, ai, n in zip(f, a, family.orders):
-                ax.annotate(f"{n}×", (fi, ai), textcoords="offset points", xytext=(0, 8),
-                            ha="center", fontsize=8, color=c)
+                ax.annotate(
+                    f"{n}×",
+                    (fi, ai),
+                    textcoords="offset points",
+                    xytext=(0, 8),
+                    ha="center",
+                    fontsize=8,
+                    color=c,
+                )
     ax.set_xlabel("frequency (Hz)")
     kind = "PSD" if power else "amplitude"
     ax.set_ylabel(f"{kind} (dB re 1 {unit})" if db else f"{kind} ({unit})")
@@ -89,8 +102,9 @@ def plot_spectrum(
     return fig
 
 
-def plot_transfer(tf, estimator: str = "H1", *, f_max: float | None = None, db: bool = False,
-                  title: str | None = None):
+def plot_transfer(
+    tf, estimator: str = "H1", *, f_max: float | None = None, db: bool = False, title: str | None = None
+):
     """Magnitude of a transfer-function estimate above its coherence.
 
     Parameters
@@ -106,8 +120,9 @@ def plot_transfer(tf, estimator: str = "H1", *, f_max: float | None = None, db: 
     ax_mag, ax_coh = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     for name in names:
         mag = np.abs(tf[name].values)
-        ax_mag.plot(freqs, 20 * np.log10(np.maximum(mag, np.finfo(float).tiny)) if db else mag,
-                    lw=0.9, label=name)
+        ax_mag.plot(
+            freqs, 20 * np.log10(np.maximum(mag, np.finfo(float).tiny)) if db else mag, lw=0.9, label=name
+        )
     unit = str(tf["H1"].attrs.get("units", ""))
     ax_mag.set_ylabel(f"|H| (dB re 1 {unit})" if db else f"|H| ({unit})")
     if not db:
