@@ -7,6 +7,7 @@ import pytest
 
 from railvib.errors import AnalysisError
 from railvib.measurement import (
+    Record,
     Tone,
     amplitude_spectrum,
     find_harmonic_families,
@@ -63,6 +64,8 @@ def test_weak_peak_rules_and_band(spectrum):
     np.testing.assert_allclose(in_band, [20.06, 23.71, 30.09], atol=2e-3)
     with pytest.raises(AnalysisError, match="band=.*sample_rate=1000 Hz"):
         find_peaks(spectrum, band=(10.0, 800.0))
+    with pytest.raises(AnalysisError, match="above the spectrum's 200 Hz"):  # cropped at f_max=200
+        find_peaks(spectrum, band=(10.0, 300.0))
 
 
 def test_peaks_of_a_psd():
@@ -112,3 +115,25 @@ def test_family_argument_errors(spectrum):
         find_harmonic_families(peaks, tolerance=0.0)
     with pytest.raises(AnalysisError, match="min_peaks"):
         find_harmonic_families(peaks, min_peaks=1)
+
+
+def test_wandering_rotor_speed_gives_one_family():
+    """Field-like record: the rotor speed wanders by 0.3 %, smearing each order over many lines."""
+    fs, n = 1000.0, 120_000
+    t = np.arange(n) / fs
+    f0 = 10.0 * (1 + 0.003 * np.sin(2 * np.pi * t / 60.0))
+    phase = 2 * np.pi * np.cumsum(f0) / fs
+    x = sum(a * np.sin(k * phase) for k, a in zip(range(1, 5), [0.8, 0.4, 0.25, 0.15]))
+    x = x + np.random.default_rng(3).normal(0, 0.05, n)
+    rec = Record.from_arrays({"eq": x}, fs)
+    whole = find_peaks(amplitude_spectrum(rec, "eq", f_max=100.0))
+    assert whole.sizes["peak"] > 8  # the whole-record spectrum resolves the frequency modulation
+    for peaks in (
+        find_peaks(amplitude_spectrum(rec, "eq", f_max=100.0), min_separation=2.0),
+        find_peaks(amplitude_spectrum(rec, "eq", f_max=100.0, segment_duration=4.0)),
+    ):
+        result = find_harmonic_families(peaks)
+        assert [f.orders for f in result.families] == [(1, 2, 3, 4)]
+        assert result.families[0].fundamental == pytest.approx(10.0, rel=0.005)
+    averaged = find_peaks(amplitude_spectrum(rec, "eq", f_max=100.0, segment_duration=4.0))
+    np.testing.assert_allclose(averaged["amplitude"].values, [0.8, 0.4, 0.25, 0.15], rtol=0.1)

@@ -10,7 +10,8 @@ A line ``k`` of a spectrum is reported as a peak when all of these hold:
    larger peak (the envelope is computed from the spectrum's own window), so the side lobes of a
    strong, clean tone are not reported as peaks;
 4. it is within ``dynamic_range_db`` of the largest peak (drops round-off "peaks" of clean signals);
-5. its amplitude is at least ``threshold`` (spectrum units), when given, and it lies in ``band``.
+5. its amplitude is at least ``threshold`` (spectrum units), when given, and it lies in ``band``;
+6. with ``min_separation``, no larger peak lies closer than that.
 
 The default ``min_snr_db = 15`` dB lets through about one noise line in 10⁹ of a single-FFT spectrum
 of Gaussian noise (its lines are Rayleigh distributed); 10 dB would pass about one in 10³.
@@ -103,6 +104,7 @@ def find_peaks(
     threshold: float | None = None,
     band: tuple[float, float] | None = None,
     max_peaks: int | None = None,
+    min_separation: float | None = None,
     floor_width: float = 2.0,
     leakage_margin_db: float = 10.0,
     interpolation: str = "auto",
@@ -119,6 +121,10 @@ def find_peaks(
         The detection rule of the module docstring (dB, dB, dB, dB, Hz, spectrum units).
     band
         ``(f_low, f_high)`` in Hz; ``f_high`` above the Nyquist frequency raises AnalysisError.
+    min_separation
+        Hz; of peaks closer than this keep the largest. A rotor whose speed wanders smears each order
+        over several lines of a whole-record spectrum; this (or ``segment_duration`` in the
+        spectrum) reports one peak per order.
     max_peaks
         Keep only the largest this many.
     interpolation
@@ -148,10 +154,11 @@ def find_peaks(
         nyquist = float(spectrum.attrs.get("sample_rate", 2 * freqs[-1])) / 2
         if not 0 <= f_lo < f_hi:
             raise AnalysisError(f"band=({f_lo:g}, {f_hi:g}) Hz; expected 0 <= f_low < f_high")
-        if f_hi > max(nyquist, freqs[-1]) * (1 + 1e-12):
+        top = min(nyquist, freqs[-1] + df)  # a full spectrum of odd length ends half a line short
+        if f_hi > top * (1 + 1e-12):
             raise AnalysisError(
-                f"band=({f_lo:g}, {f_hi:g}) Hz reaches above the spectrum's {max(nyquist, freqs[-1]):g} Hz "
-                f"(sample_rate={2 * nyquist:g} Hz); expected f_high <= {max(nyquist, freqs[-1]):g} Hz"
+                f"band=({f_lo:g}, {f_hi:g}) Hz reaches above the spectrum's {freqs[-1]:g} Hz "
+                f"(sample_rate={2 * nyquist:g} Hz); expected f_high <= {min(nyquist, freqs[-1]):g} Hz"
             )
     else:
         f_lo, f_hi = freqs[0], freqs[-1]
@@ -184,6 +191,14 @@ def find_peaks(
             if leak.size == 0 or amp[i] > margin * leak.max():
                 accepted.append(int(i))
         sel = np.sort(np.array(accepted, dtype=int))
+        k, prom, snr, offset, amp = k[sel], prom[sel], snr[sel], offset[sel], amp[sel]
+    if min_separation is not None and k.size > 1:
+        f_peak = freqs[k] + offset * df
+        kept: list[int] = []
+        for i in np.argsort(-amp):
+            if not kept or np.min(np.abs(f_peak[i] - f_peak[kept])) >= min_separation:
+                kept.append(int(i))
+        sel = np.sort(np.array(kept, dtype=int))
         k, prom, snr, offset, amp = k[sel], prom[sel], snr[sel], offset[sel], amp[sel]
     if max_peaks is not None and k.size > max_peaks:
         sel = np.sort(np.argsort(-amp)[:max_peaks])
