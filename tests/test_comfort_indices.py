@@ -128,7 +128,7 @@ def test_psd_and_time_domain_weighted_rms_agree_for_random_signal():
         return np.where((f > 0.3) & (f < 60), 0.01 / (1 + ((f - 8) / 4) ** 2) + 0.002, 0.0)
 
     fs, n = 400.0, 2**16
-    x, f = _random_signal(g, fs, n, seed=5)
+    x, _ = _random_signal(g, fs, n, seed=5)
     fine = np.linspace(0.0, fs / 2, 200_001)
     for name in ("Wb", "Wd", "Wk"):
         from_psd = weighted_rms_from_psd(fine, g(fine), name).value

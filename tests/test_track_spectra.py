@@ -20,8 +20,8 @@ from railvib.track import (
     load_spectrum_csv,
     spectrum,
     spectrum_names,
+    units,
 )
-from railvib.track import units
 
 WAVELENGTH_1_120 = (1 / 120.0, 1.0)
 

@@ -31,10 +31,10 @@ from railvib.comfort.weighting import weighting as get_weighting
 from railvib.errors import SpecError
 
 __all__ = [
+    "STANDARD",
     "ContinuousComfortResult",
     "MeanComfortResult",
     "PartialComfortAssessment",
-    "STANDARD",
     "comfort_index_rating",
     "continuous_comfort",
     "continuous_comfort_rating",

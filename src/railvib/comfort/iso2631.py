@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 from railvib.comfort._signal import check_positive, check_psd, check_signal, moving_rms
 from railvib.comfort.weighting import Weighting
 from railvib.comfort.weighting import weighting as get_weighting
+from railvib.errors import AnalysisError
 
 __all__ = [
     "COMFORT_REACTIONS",
@@ -126,6 +127,8 @@ def weighted_rms(
     x, fs = check_signal(acc, fs, owner)
     aw = _weighted(x, fs, weighting, filter_method)
     skip = int(round(max(0.0, float(discard_s)) * fs))
+    if skip > x.size - 2:
+        raise AnalysisError(f"{owner}: discard_s={discard_s!r} s leaves no record of {x.size / fs:g} s")
     aw = aw[skip:]
     x2, _ = check_signal(aw, fs, owner)
     value = float(np.sqrt(np.mean(x2**2)))

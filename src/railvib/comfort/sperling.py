@@ -26,7 +26,6 @@ Inputs to this module are in m/s² (and (m/s²)²/Hz); conversion to cm/s² is i
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from railvib.track.spectra import CHANNELS as _ALL_CHANNELS
 from railvib.track.spectra import TrackSpectrum
 
-__all__ = ["CHINA_COEFFICIENTS", "ChinaSegments", "ChinaSpectrum", "STANDARD", "china_spectrum"]
+__all__ = ["CHINA_COEFFICIENTS", "STANDARD", "ChinaSegments", "ChinaSpectrum", "china_spectrum"]
 
 STANDARD = "TB/T 3352-2014"
 CHANNELS: tuple[str, ...] = _ALL_CHANNELS

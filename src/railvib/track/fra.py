@@ -34,7 +34,7 @@ from railvib.track.spectra import CHANNELS as _ALL_CHANNELS
 from railvib.track.spectra import TrackSpectrum
 from railvib.track.units import TWO_PI
 
-__all__ = ["FRA_K", "FRA_PARAMETERS", "FraParameters", "FraSpectrum", "STANDARD", "fra_spectrum"]
+__all__ = ["FRA_K", "FRA_PARAMETERS", "STANDARD", "FraParameters", "FraSpectrum", "fra_spectrum"]
 
 STANDARD = "US FRA track classes 1-6 spectra, k = 0.25 (railvib standards.md §3.2)"
 CHANNELS: tuple[str, ...] = _ALL_CHANNELS

@@ -36,7 +36,7 @@ from railvib.track.spectra import CHANNELS as _ALL_CHANNELS
 from railvib.track.spectra import TrackSpectrum
 from railvib.track.units import TWO_PI
 
-__all__ = ["GERMAN_PARAMETERS", "GermanParameters", "GermanSpectrum", "STANDARD", "german_spectrum"]
+__all__ = ["GERMAN_PARAMETERS", "STANDARD", "GermanParameters", "GermanSpectrum", "german_spectrum"]
 
 STANDARD = "German high-speed track spectra (ORE B176 form), low/high interference; railvib standards.md §3.1"
 CHANNELS: tuple[str, ...] = _ALL_CHANNELS
