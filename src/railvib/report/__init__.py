@@ -1,0 +1,1 @@
+"""The report: ``railvib report [VEHICLE] -o DIR`` (index.html, figures, NetCDF)."""
