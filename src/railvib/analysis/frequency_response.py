@@ -203,15 +203,36 @@ def _direct(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.nda
 
 
 def _modal(form: ModalForm, omega: np.ndarray) -> np.ndarray:
-    """H as (nf, p, m) by superposition of the complex modes (one matrix product per block)."""
+    """H as (nf, p, m) by superposition of the complex modes, in real arithmetic.
+
+    The modes of a real system come in conjugate pairs with conjugate residues ``r``; a pair adds
+    ``r/(iω − λ) + r̄/(iω − λ̄) = (iω α + β) / (|λ|² − ω² − 2iω Re λ)`` with real ``α = 2 Re r`` and
+    ``β = −2 Re(r λ̄)`` (a real mode is half a pair with itself). So the work is one real reciprocal
+    per pair and frequency and four real matrix products.
+    """
     p, nm = form.d.shape
-    residues = (form.left[:, :, None] * form.right[None, :, :]).transpose(1, 0, 2).reshape(-1, p * nm)
-    h = np.empty((omega.size, p, nm), complex)
-    for sl in _chunks(omega.size, 16 * (form.lam.size + p * nm)):
-        w = omega[sl]
-        g = 1.0 / (1j * w[:, None] - form.lam[None, :])
-        h[sl] = (g @ residues).reshape(-1, p, nm) + form.d[None] + 1j * w[:, None, None] * form.e[None]
-    return h
+    res = (form.left[:, :, None] * form.right[None, :, :]).transpose(1, 0, 2).reshape(-1, p * nm)
+    lam = form.lam
+    upper, real = lam.imag > 0, lam.imag == 0
+    if np.count_nonzero(upper) != np.count_nonzero(lam.imag < 0):  # not a real system: plain complex sum
+        h = (1.0 / (1j * omega[:, None] - lam[None, :])) @ res
+        return (h + form.d.ravel() + 1j * omega[:, None] * form.e.ravel()).reshape(-1, p, nm)
+    keep = upper | real
+    lk, rk = lam[keep], res[keep] * np.where(real[keep], 0.5, 1.0)[:, None]
+    alpha = 2 * rk.real
+    beta = -2 * (rk * lk.conj()[:, None]).real
+    mod2, sigma = (lk * lk.conj()).real, lk.real
+    d_re, e_re = form.d.ravel().real, form.e.ravel().real
+    h = np.empty((omega.size, p * nm), complex)
+    for sl in _chunks(omega.size, 8 * (4 * lk.size + 4 * p * nm)):
+        w = omega[sl, None]
+        a = mod2[None, :] - w**2
+        b = -2 * w * sigma[None, :]
+        den = a * a + b * b
+        g_re, g_im = a / den, -b / den  # 1 / (a + ib)
+        h.real[sl] = g_re @ beta - w * (g_im @ alpha) + d_re
+        h.imag[sl] = g_im @ beta + w * (g_re @ alpha) + w * e_re
+    return h.reshape(-1, p, nm)
 
 
 def _modal_discrepancy(system, out, cols, omega, h_modal) -> float:

@@ -96,7 +96,7 @@ class CarbodyShellSpec:
     end_walls: PanelSpec = PanelSpec(0.004, 0.030, 30.0)
     openings: tuple[Opening, ...] = field(default_factory=default_openings)
     element_size: float = 0.25
-    drill: float = 1.0
+    drill: float = 0.01
 
     def __post_init__(self) -> None:
         for key in ("length", "width", "height", "element_size", "drill"):

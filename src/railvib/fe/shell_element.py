@@ -66,7 +66,12 @@ def local_frames(xyz: np.ndarray):
     """Rotation (ne, 3, 3) with rows e1, e2, e3 (normal) and local 2D coordinates (ne, 4, 2)."""
     e1 = xyz[:, 1] - xyz[:, 0]
     e3 = np.cross(xyz[:, 2] - xyz[:, 0], xyz[:, 3] - xyz[:, 1])
-    e3 /= np.linalg.norm(e3, axis=1, keepdims=True)
+    norm = np.linalg.norm(e3, axis=1, keepdims=True)
+    bad = norm[:, 0] <= 1e-12 * np.max(np.abs(xyz), initial=1.0) ** 2
+    if np.any(bad):
+        raise SpecError(f"shell element: {int(bad.sum())} elements have a non-positive area (first "
+                        f"{int(np.argmax(bad))}), expected counter-clockwise convex quads")
+    e3 /= norm
     e1 -= np.einsum("ei,ei->e", e1, e3)[:, None] * e3
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
     e2 = np.cross(e3, e1)
@@ -163,7 +168,7 @@ def nodal_areas(xy: np.ndarray) -> np.ndarray:
     return out
 
 
-def shell_matrices(node_xyz, quads, thickness, bending_thickness, nsm, mat: Material, drill: float = 1.0):
+def shell_matrices(node_xyz, quads, thickness, bending_thickness, nsm, mat: Material, drill: float = 0.01):
     """Assembled global stiffness (sparse) and lumped mass (sparse diagonal) of a quad shell mesh.
 
     Parameters
@@ -176,7 +181,8 @@ def shell_matrices(node_xyz, quads, thickness, bending_thickness, nsm, mat: Mate
         Membrane/shear/mass thickness t (m), bending thickness t_b (m), non-structural mass (kg/m²).
     mat : Material
     drill : float
-        Drilling penalty γ / G.
+        Drilling penalty γ / G. γ = G (Hughes-Brezzi's choice) makes in-plane bending of coarse
+        elements 8 % too stiff here; 0.01 keeps it exact to 0.1 % and the stiffness matrix regular.
     """
     quads = np.asarray(quads, dtype=int)
     xyz = np.asarray(node_xyz, dtype=float)[quads]

@@ -1,0 +1,78 @@
+"""Benchmark: 300 s of time response at 1 kHz against scipy.signal.lsim (interp=True, first-order hold).
+
+Run by hand: ``python benchmarks/bench_time.py [--dofs 24] [--inputs 2] [--seconds 300] [--cases 1]``.
+Prints the time of each (best of ``--repeat``), the ratio and the largest discrepancy relative to
+each output's peak. lsim has no ``E w'`` feedthrough; the same ``numpy.gradient`` term railvib uses
+is added to its output. With ``--cases N`` railvib runs N load cases in one recursion and lsim runs
+them one after the other.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.signal
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _models import vehicle_like_chain  # noqa: E402
+
+from railvib.analysis.frequency_response import _state_space  # noqa: E402
+from railvib.analysis.time_response import time_response  # noqa: E402
+
+
+def best_of(fn, repeat: int) -> tuple[float, object]:
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dofs", type=int, default=24)
+    ap.add_argument("--inputs", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=300.0)
+    ap.add_argument("--rate", type=float, default=1000.0)
+    ap.add_argument("--cases", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+
+    system, outputs = vehicle_like_chain(args.dofs, args.inputs)
+    dt = 1.0 / args.rate
+    t = np.arange(int(round(args.seconds * args.rate)) + 1) * dt
+    rng = np.random.default_rng(0)
+    # a band-limited random track-like input (m): filtered white noise
+    sos = scipy.signal.butter(4, 30.0, fs=args.rate, output="sos")
+    w = scipy.signal.sosfilt(sos, rng.normal(size=(t.size, args.inputs, args.cases)) * 1e-3, axis=0)
+    ss = _state_space(system, outputs, list(range(args.inputs)))
+    print(f"model: {args.dofs} DOF ({ss.a.shape[0]} states), {args.inputs} inputs, {ss.c.shape[0]} outputs, "
+          f"{t.size} samples, {args.cases} load case(s)")
+
+    t_ours, ds = best_of(lambda: time_response(system, outputs, t, w), args.repeat)
+    y_ours = ds.y.values
+
+    lti = scipy.signal.StateSpace(ss.a, ss.b, ss.c, ss.d)
+
+    def lsim_all() -> np.ndarray:
+        ys = []
+        for i in range(args.cases):
+            _, y, _ = scipy.signal.lsim(lti, w[:, :, i], t, interp=True)
+            ys.append(y.reshape(t.size, -1) + np.gradient(w[:, :, i], dt, axis=0) @ ss.e.T)
+        return np.stack(ys, axis=-1)
+
+    t_lsim, y_lsim = best_of(lsim_all, max(1, args.repeat - 1))
+    dev = np.max(np.abs(y_ours - y_lsim) / np.abs(y_lsim).max(axis=0, keepdims=True))
+    print(f"{'method':28s} {'time [s]':>10s} {'/ railvib':>10s}")
+    print(f"{'railvib time_response':28s} {t_ours:10.3f} {1.0:10.1f}   (block size {ds.attrs['block_size']})")
+    print(f"{'scipy.signal.lsim (FOH)':28s} {t_lsim:10.3f} {t_lsim / t_ours:10.1f}")
+    print(f"largest deviation / output peak: {dev:.2e}")
+
+
+if __name__ == "__main__":
+    main()

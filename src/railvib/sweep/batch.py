@@ -1,0 +1,225 @@
+"""Vectorised analyses of a stack of design points (B systems of one structure at once).
+
+The methods are those of the single-point functions, written over a leading batch axis (numpy
+broadcasts ``eigh``, ``eig`` and ``solve`` over stacks):
+
+- modes: the eigenvalues of the first-order form, labelled by kinetic-energy share as
+  :func:`railvib.analysis.modes.modal_analysis` does;
+- frequency response: the scaled undamped-modal first-order form of
+  :mod:`railvib.analysis.frequency_response` (full projected damping ``ΦᵀCΦ``), diagonalised per point;
+  the modal sum is taken per conjugate pair in real arithmetic,
+  ``(a + iωb) / (|λ|² − ω² − 2iω Re λ)``. Each point is checked against direct solves at a few
+  frequencies and recomputed by direct solves where they differ by more than ``MODAL_RTOL`` of its peak;
+- static deflection: ``K_static x = f_gravity``;
+- impact: the exact first-order-hold recursion of the diagonal modal system.
+
+Memory is bounded by the stack size: frequency grids are evaluated in blocks of points.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from railvib.analysis.frequency_response import MODAL_RTOL
+from railvib.sweep.assembly import Structure
+
+RIGID_TOL_HZ = 1e-6
+_BLOCK = 2_000_000  # elements of the (points, frequencies, modes) intermediates per block
+_N_CHECK = 6
+
+
+def _t(a: np.ndarray) -> np.ndarray:
+    return np.swapaxes(a, -1, -2)
+
+
+class StackedSystem:
+    """B design points of one :class:`~railvib.sweep.assembly.Structure`, their arrays stacked (B, ...)."""
+
+    def __init__(self, structure: Structure, arrays: dict[str, np.ndarray]):
+        self.structure = structure
+        self.a = arrays
+        self._modal = None
+
+    @property
+    def size(self) -> int:
+        return self.a["m"].shape[0]
+
+    # --- modal form ---------------------------------------------------------------------------
+    def modal(self):
+        """(lam (B,N), left (B,p,N), right (B,N,m), d (B,p,m), e (B,p,m), q (B,n,N) physical shapes)."""
+        if self._modal is None:
+            self._modal = self._modal_form()
+        return self._modal
+
+    def _modal_form(self):
+        a = self.a
+        m, c, k = a["m"], a["c"], a["k"]
+        n = m.shape[-1]
+        linv = np.linalg.inv(np.linalg.cholesky(m))
+        kt = linv @ k @ _t(linv)
+        w2, psi = np.linalg.eigh(0.5 * (kt + _t(kt)))
+        phi = _t(linv) @ psi
+        omega = np.sqrt(np.clip(w2, 0.0, None))
+        s = np.where(omega > 1e-9 * np.maximum(omega.max(axis=-1, keepdims=True), 1e-300), omega, 1.0)
+        cm = _t(phi) @ c @ phi
+        p0, p1 = _t(phi) @ a["b0"], _t(phi) @ a["b1"]
+        dd, dv, da = a["sd"] @ phi, a["sv"] @ phi, a["sa"] @ phi
+        bsz = m.shape[0]
+        big = np.zeros((bsz, 2 * n, 2 * n))
+        idx = np.arange(n)
+        big[:, idx, n + idx] = s
+        big[:, n + idx, idx] = -w2 / s
+        big[:, n:, n:] = -cm
+        bvec = np.concatenate([s[:, :, None] * p1, p0 - cm @ p1], axis=1)
+        cvec = np.concatenate([(dd - da * w2[:, None, :]) / s[:, None, :], dv - da @ cm], axis=2)
+        d = a["td"] + dv @ p1 + da @ (p0 - cm @ p1)
+        e = a["tv"] + da @ p1
+        lam, v = np.linalg.eig(big)
+        v = v / np.linalg.norm(v, axis=1, keepdims=True)
+        right = np.linalg.solve(v, bvec.astype(complex))
+        left = cvec @ v
+        q = phi @ (v[:, :n, :] / s[:, :, None])
+        return lam, left, right, d, e, q
+
+    # --- modes --------------------------------------------------------------------------------
+    def mode_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Modes as modal_analysis keeps and sorts them: frequency (Hz), body index, DOF index, (B, N).
+
+        Dropped roots (overdamped, the second of each rigid pair) are sorted last with NaN frequency.
+        """
+        lam, _, _, _, _, q = self.modal()
+        st = self.structure
+        wn = np.abs(lam)
+        scale = np.maximum(wn, 1.0)
+        rigid = wn < 2 * np.pi * RIGID_TOL_HZ
+        keep = ((lam.imag > 1e-9 * scale) & ~rigid) | (rigid & (np.cumsum(rigid, axis=-1) % 2 == 1))
+        e = np.abs(q) ** 2 * np.diagonal(self.a["m"], axis1=1, axis2=2)[:, :, None]  # (B, n, N)
+        bodies = list(st.bodies) or sorted(set(st.dof_body))
+        dof_body = np.asarray(st.dof_body)
+        member = np.stack([dof_body == b for b in bodies], axis=1).astype(float)  # (n, nb)
+        shares = np.einsum("bdn,dk->bnk", e, member)
+        body = np.argmax(shares, axis=-1)  # (B, N)
+        masked = np.where(member.T[body].transpose(0, 2, 1) > 0, e, -1.0)  # (B, n, N)
+        dof = np.argmax(masked, axis=1)
+        freq = np.where(keep, wn / (2 * np.pi), np.inf)
+        order = np.argsort(freq, axis=-1, kind="stable")
+        take = lambda arr: np.take_along_axis(arr, order, axis=-1)  # noqa: E731
+        f = take(freq)
+        return np.where(np.isfinite(f), f, np.nan), take(body), take(dof)
+
+    # --- frequency response -------------------------------------------------------------------
+    def _pair_terms(self, o: int, i: int):
+        lam, left, right, d, e, _ = self.modal()
+        r = left[:, o, :] * right[:, :, i]  # residues (B, N)
+        imag = lam.imag
+        weight = np.where(imag > 0, 1.0, np.where(imag == 0, 0.5, 0.0))
+        order = np.argsort(imag < 0, axis=-1, kind="stable")
+        kmax = int((imag >= 0).sum(axis=-1).max())
+        sel = order[:, :kmax]
+        lam_s = np.take_along_axis(lam, sel, -1)
+        r_s = np.take_along_axis(r, sel, -1)
+        w_s = np.take_along_axis(weight, sel, -1)
+        coef_a = -2.0 * (r_s * lam_s.conj()).real * w_s
+        coef_b = 2.0 * r_s.real * w_s
+        return coef_a, coef_b, np.abs(lam_s) ** 2, -2.0 * lam_s.real, d[:, o, i], e[:, o, i]
+
+    def frf_modal(self, o: int, i: int, omega: np.ndarray, points: slice = slice(None)) -> np.ndarray:
+        """H (B', nf) of output ``o`` to input ``i`` by the modal pair sum."""
+        ca, cb, cc, cd, d, e = (t[points] for t in self._pair_terms(o, i))
+        bsz, kk = ca.shape
+        h = np.empty((bsz, omega.size), complex)
+        step = max(1, _BLOCK // max(1, omega.size * kk))
+        for s0 in range(0, bsz, step):
+            sl = slice(s0, s0 + step)
+            for f0 in range(0, omega.size, max(1, _BLOCK // kk)):
+                w = omega[f0:f0 + max(1, _BLOCK // kk)]
+                wc = w[None, :, None]
+                den_r = cc[sl, None, :] - wc * wc
+                den_i = wc * cd[sl, None, :]
+                inv = 1.0 / (den_r * den_r + den_i * den_i)
+                g1, g4 = den_r * inv, den_i * inv
+                a_, b_ = ca[sl, :, None], cb[sl, :, None]
+                hr = (g1 @ a_ + wc * (g4 @ b_))[..., 0]
+                hi = (w[None, :] * (g1 @ b_)[..., 0]) - (g4 @ a_)[..., 0]
+                h[sl, f0:f0 + w.size] = hr + 1j * hi + d[sl, None] + 1j * w[None, :] * e[sl, None]
+        return h
+
+    def frf_direct(self, o: int, i: int, omega: np.ndarray, points: slice | np.ndarray = slice(None)) -> np.ndarray:
+        """H (B', nf) by direct solves of ``(K + iωC − ω²M) X = B0 + iωB1`` (the reference path)."""
+        a = {k: v[points] for k, v in self.a.items() if k in ("m", "c", "k", "b0", "b1", "sd", "sv", "sa", "td", "tv")}
+        bsz, n = a["m"].shape[:2]
+        h = np.empty((bsz, omega.size), complex)
+        step = max(1, _BLOCK // max(1, n * n))
+        for f0 in range(0, omega.size, max(1, step // max(1, bsz))):
+            w = omega[f0:f0 + max(1, step // max(1, bsz))][None, :, None, None]
+            z = a["k"][:, None] + 1j * w * a["c"][:, None] - w**2 * a["m"][:, None]
+            rhs = a["b0"][:, None, :, i:i + 1] + 1j * w * a["b1"][:, None, :, i:i + 1]
+            x = np.linalg.solve(z, rhs)[..., 0]  # (B, nf, n)
+            w1 = w[..., 0, 0]
+            y = (x @ a["sd"][:, o, :, None] + 1j * w1[..., None] * (x @ a["sv"][:, o, :, None])
+                 - w1[..., None] ** 2 * (x @ a["sa"][:, o, :, None]))[..., 0]
+            h[:, f0:f0 + w1.shape[1]] = y + a["td"][:, None, o, i] + 1j * w1 * a["tv"][:, None, o, i]
+        return h
+
+    def frf_reduce(self, o: int, i: int, omega: np.ndarray, reduce: Callable[[np.ndarray], np.ndarray]
+                   ) -> tuple[np.ndarray, int]:
+        """``reduce(H)`` per point ((B', nf) → (B',)), evaluated in blocks; and the count of direct fallbacks.
+
+        The modal sum is checked against direct solves at a few frequencies; points that differ by more
+        than ``MODAL_RTOL`` of their peak (or give non-finite values) are recomputed by direct solves.
+        """
+        bsz = self.size
+        out = np.empty(bsz)
+        kk = self.modal()[0].shape[1]
+        step = max(1, _BLOCK // max(1, omega.size * kk))
+        check = np.unique(np.linspace(0, omega.size - 1, min(_N_CHECK, omega.size)).round().astype(int))
+        fallbacks = 0
+        for s0 in range(0, bsz, step):
+            sl = slice(s0, min(bsz, s0 + step))
+            h = self.frf_modal(o, i, omega, sl)
+            ref = self.frf_direct(o, i, omega[check], sl)
+            peak = np.abs(h).max(axis=1)
+            diff = np.abs(h[:, check] - ref).max(axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                rel = np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0))
+            bad = ~(np.nan_to_num(rel, nan=np.inf) <= MODAL_RTOL)
+            if bad.any():
+                rows = np.flatnonzero(bad) + s0
+                h[bad] = self.frf_direct(o, i, omega, rows)
+                fallbacks += int(bad.sum())
+            out[sl] = reduce(h)
+        return out, fallbacks
+
+    # --- static and time domain ---------------------------------------------------------------
+    def static_compression(self) -> np.ndarray:
+        """|element relative displacement| (B, rows) under gravity with the static stiffness."""
+        x = np.linalg.solve(self.a["ks"], self.a["fg"][..., None])
+        return np.abs(self.a["srows"] @ x)[..., 0]
+
+    def pulse_peak(self, o: int, i: int, w: np.ndarray, w_dot: np.ndarray, dt: float) -> np.ndarray:
+        """Largest |y| of output ``o`` under the input history ``w`` (nt,) on input ``i``, zero initial state.
+
+        The diagonal modal system ``ξ' = λξ + r w`` is advanced exactly for an input linear between
+        samples: ``ξ⁺ = e^z ξ + r h [(φ1 − φ2) w_k + φ2 w_{k+1}]``, ``z = λh``, ``φ1 = (e^z − 1)/z``,
+        ``φ2 = (e^z − 1 − z)/z²``; the output is ``y = Re(L ξ) + D w + E w'``.
+        """
+        lam, left, right, d, e, _ = self.modal()
+        z = lam * dt
+        small = np.abs(z) < 1e-4
+        zs = np.where(small, 1.0, z)
+        em1 = np.expm1(zs)
+        phi1 = np.where(small, 1 + z / 2 + z * z / 6, em1 / zs)
+        phi2 = np.where(small, 0.5 + z / 6 + z * z / 24, (em1 - zs) / (zs * zs))
+        r, lo = right[:, :, i], left[:, o, :]
+        decay = np.exp(z)
+        ga, gb = lo * r * dt * (phi1 - phi2), lo * r * dt * phi2  # output-scaled modal states
+        xi = np.zeros(lam.shape, complex)
+        dd, ee = d[:, o, i], e[:, o, i]
+        peak = np.abs(dd * w[0] + ee * w_dot[0])
+        for k in range(w.size - 1):
+            xi = decay * xi + ga * w[k] + gb * w[k + 1]
+            y = xi.sum(axis=1).real + dd * w[k + 1] + ee * w_dot[k + 1]
+            np.maximum(peak, np.abs(y), out=peak)
+        return peak
