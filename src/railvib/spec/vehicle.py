@@ -101,6 +101,11 @@ class EquipmentSpec:
     dynamic_stiffness_ratio: float = key(default=1.0, check="ratio_ge1", doc="dynamic/static stiffness ratio")
     description: str = key(default="", doc="free text")
     frame: FrameSpec | None = key(default=None, doc="two-stage isolation frame")
+    unbalance: float | None = key(default=None, unit="kg m", check="positive",
+                                  doc="rotor unbalance U = m_u e (the report's unbalance response; 0.02 kg m if absent)")
+    running_frequency: float | None = key(default=None, unit="Hz", check="positive",
+                                          doc="rotor running frequency; the report warns where it or an order meets a "
+                                              "carbody bending mode")
 
     @property
     def frame_spacing(self) -> float:
