@@ -9,5 +9,6 @@ Modules, one concept each:
 - :mod:`railvib.fe.mode_labels` -- mode families from shapes (vertical/lateral bending, torsion, ...).
 - :mod:`railvib.fe.reduction` -- Guyan and Craig-Bampton reduction to interface nodes; Table-2 comparison.
 - :mod:`railvib.fe.modal_data` -- :class:`ModalData`, the result the vehicle model consumes, NPZ/HDF5 I/O.
+- :mod:`railvib.fe.basis` -- :func:`modal_basis`: ModalData -> the core's flexible-body ModalBasis.
 - :mod:`railvib.fe.uff` -- UFF 15/2411 + 55 import/export of modal data (pyuff, optional).
 """
