@@ -1,0 +1,132 @@
+"""Build and write the report: sections from every feature, one ``index.html``, PNG figures, NetCDF data.
+
+Sections come from :mod:`railvib.report.vehicle` (vehicle, modes, every unit, static deflections) and,
+where those modules exist, from ``railvib.report.ride``, ``railvib.report.design`` (vertical vehicles) and
+``railvib.report.vehicle3d`` (3D vehicles), each a ``section(spec) -> Section`` function. The directory
+is written whole or not at all (:func:`railvib.io.outdir.staged_directory`).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import importlib
+from collections.abc import Sequence
+from pathlib import Path
+
+from railvib.errors import AnalysisError
+from railvib.io.netcdf import save_dataset
+from railvib.io.outdir import staged_directory
+from railvib.report.section import Section
+
+OPTIONAL_VERTICAL = ("ride", "design")
+"""Optional section modules for vertical vehicles, in report order."""
+OPTIONAL_3D = ("vehicle3d",)
+
+_STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4;color:#222}
+table{border-collapse:collapse;margin:0.6em 0;font-size:90%}td,th{border:1px solid #bbb;padding:2px 8px;text-align:left}
+th{background:#eee}img{max-width:100%;border:1px solid #ddd;margin:0.4em 0}.warn{color:#a40000}
+nav li{display:inline;margin-right:1em}code{background:#f4f4f4;padding:0 3px}"""
+
+
+def _optional(name: str):
+    try:
+        return importlib.import_module(f"railvib.report.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name != f"railvib.report.{name}":
+            raise
+        return None
+
+
+def is_vertical(spec) -> bool:
+    from railvib.spec.vehicle import VehicleSpec
+
+    return type(spec) is VehicleSpec
+
+
+def available_sections(spec) -> tuple[str, ...]:
+    """Keys of the optional sections this vehicle can have (those whose module exists)."""
+    names = OPTIONAL_VERTICAL if is_vertical(spec) else OPTIONAL_3D
+    return tuple(n for n in names if _optional(n) is not None)
+
+
+def build_sections(spec, skip: Sequence[str] = ()) -> list[Section]:
+    """Every section of the report on ``spec`` (optional ones named in ``skip`` left out)."""
+    unknown = [s for s in skip if s not in OPTIONAL_VERTICAL + OPTIONAL_3D]
+    if unknown:
+        raise AnalysisError(f"--skip {','.join(unknown)}: unknown section; expected any of "
+                            f"{', '.join(OPTIONAL_VERTICAL + OPTIONAL_3D)}")
+    sections: list[Section] = []
+    if is_vertical(spec):
+        from railvib.report.vehicle import vertical_sections
+
+        sections += vertical_sections(spec)
+    for name in available_sections(spec):
+        if name not in skip:
+            sections.append(_optional(name).section(spec))
+    if not sections:
+        raise AnalysisError(f"vehicle {spec.name!r}: no report sections apply to a {type(spec).__name__}")
+    return sections
+
+
+def render_html(title: str, sections: Sequence[Section], figure_files: dict[str, list[str]],
+                data_files: dict[str, list[str]]) -> str:
+    """The ``index.html`` text: warnings first, then each section with its figures and data files."""
+    warnings = [w for s in sections for w in s.warnings]
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    from railvib import __version__
+
+    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+             f"<style>{_STYLE}</style></head><body><h1>{html.escape(title)}</h1>",
+             f"<p>railvib {html.escape(__version__)}, {stamp}. Every number below is computed by railvib from the "
+             "vehicle file; data files are NetCDF (complex values as <code>__real</code>/<code>__imag</code>).</p>",
+             "<nav><ul>" + "".join(f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections)
+             + "</ul></nav>"]
+    if warnings:
+        parts.append("<h2>Warnings</h2><ul>" + "".join(f"<li class='warn'>{html.escape(w)}</li>" for w in warnings)
+                     + "</ul>")
+    else:
+        parts.append("<h2>Warnings</h2><p>None: no unit's suspension frequency or unbalance order meets a carbody "
+                     "bending mode, and no mount exceeds its static deflection limit.</p>")
+    for s in sections:
+        parts.append(f"<h2 id='{s.key}'>{html.escape(s.title)}</h2>")
+        parts.extend(s.paragraphs)
+        for f in figure_files.get(s.key, []):
+            parts.append(f"<div><img src='{html.escape(f)}' alt='{html.escape(f)}'></div>")
+        if data_files.get(s.key):
+            links = ", ".join(f"<a href='{html.escape(f)}'>{html.escape(f)}</a>" for f in data_files[s.key])
+            parts.append(f"<p>Data: {links}</p>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def write_report(sections: Sequence[Section], directory: str | Path, title: str, figures: bool = True) -> list[Path]:
+    """Write ``index.html``, figures (PNG) and datasets (NetCDF) into ``directory``, whole or not at all."""
+    directory = Path(directory)
+    fig_files: dict[str, list[str]] = {}
+    data_files: dict[str, list[str]] = {}
+    seen: set[str] = set()
+    with staged_directory(directory) as tmp:
+        for s in sections:
+            for name, ds in s.datasets.items():
+                fname = f"{name}.nc"
+                if fname in seen:
+                    raise AnalysisError(f"report: two sections write {fname!r}")
+                seen.add(fname)
+                save_dataset(ds, tmp / fname)
+                data_files.setdefault(s.key, []).append(fname)
+            if figures:
+                for name, build in s.figures.items():
+                    fname = f"{name}.png"
+                    fig = build()
+                    fig.savefig(tmp / fname, dpi=100)
+                    fig_files.setdefault(s.key, []).append(fname)
+        (tmp / "index.html").write_text(render_html(title, sections, fig_files, data_files), encoding="utf-8")
+        names = sorted(p.name for p in tmp.iterdir())
+    return [directory / n for n in names]
+
+
+def report(spec, directory: str | Path, figures: bool = True, skip: Sequence[str] = ()) -> list[Path]:
+    """Build every section for ``spec`` and write the report into ``directory``."""
+    sections = build_sections(spec, skip)
+    return write_report(sections, directory, f"railvib report: {spec.name}", figures=figures)

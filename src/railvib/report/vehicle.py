@@ -1,0 +1,275 @@
+"""Report sections of a vertical vehicle: the vehicle, its modes, every unit's responses, static deflections.
+
+Each function takes a :class:`~railvib.spec.vehicle.VehicleSpec` and returns a
+:class:`~railvib.report.section.Section` whose text, tables and warnings are computed from the results.
+
+Load cases (the seed paper's, stated in the report): unbalance ``U`` from the unit's ``unbalance`` key
+(0.02 kg m where absent), steady state over 1–100 Hz of running frequency; impact: half-sine pulses of
+10 kN, 0.1 s, one every 1.5 s, 6 s from rest.
+"""
+
+from __future__ import annotations
+
+import html
+
+import numpy as np
+import xarray as xr
+
+from railvib.analysis.modes import Modes, modal_analysis
+from railvib.analysis.static import static_deflections
+from railvib.evaluation.isolation import two_stage_frequencies
+from railvib.evaluation.vehicle_response import (
+    mount_positions,
+    simulate,
+    transmissibility,
+    unbalance_response,
+    vehicle_frf,
+)
+from railvib.errors import ModelError
+from railvib.excitation.signals import HalfSinePulses
+from railvib.models.vertical import vertical_model, vertical_system
+from railvib.report.section import Section, html_table
+from railvib.spec.vehicle import EquipmentSpec, VehicleSpec
+
+DEFAULT_UNBALANCE = 0.02
+"""kg m, used where a unit has no ``unbalance`` key."""
+IMPACT = {"amplitude": 10e3, "duration": 0.1, "period": 1.5}
+"""The seed paper's impact train (N, s, s)."""
+IMPACT_SECONDS = 6.0
+IMPACT_DT = 1e-3
+NEAR_SUSPENSION = 0.10
+"""A unit's suspension frequency within ±10 % of a bending mode is flagged."""
+NEAR_UNBALANCE = 0.05
+"""An unbalance order within ±5 % of a bending mode is flagged."""
+UNBALANCE_ORDERS = (1, 2, 3, 4)
+MOUNT_DEFLECTION_LIMIT = 0.01
+"""m; static deflection of an equipment mount above this is flagged (the design advisor's default)."""
+
+
+def _p(text: str) -> str:
+    return f"<p>{html.escape(text)}</p>"
+
+
+def bending_modes(modes: Modes) -> list[tuple[str, float]]:
+    """(label, frequency in Hz) of the carbody bending modes, lowest first."""
+    return [(lab, float(f)) for lab, f in zip(modes.labels, modes.frequency_hz) if lab.startswith("carbody bending")]
+
+
+def reference_bending(spec: VehicleSpec, unit: str) -> list[tuple[str, float]]:
+    """Carbody bending modes of the vehicle without ``unit``, lowest first.
+
+    A unit's suspension frequency is judged against these: a suspended unit acts on a bending mode as a
+    dynamic absorber on its primary system (Den Hartog), and the primary system is the vehicle without it.
+    On the vehicle itself a unit tuned near a bending mode splits it in two (both labelled
+    ``carbody bending n``), which would hide the very coincidence the warning is for.
+    """
+    spec.unit(unit)  # a clear error for an unknown unit
+    rest = spec.replace(equipment=tuple(eq for eq in spec.equipment if eq.name != unit))
+    return bending_modes(modal_analysis(vertical_system(rest)))
+
+
+def suspension_frequencies(eq: EquipmentSpec) -> list[float]:
+    """Rigid-base suspension frequencies of a unit, Hz (one for single stage, two for two-stage; dynamic k)."""
+    k1 = 2 * eq.mount_stiffness * eq.dynamic_stiffness_ratio
+    if eq.frame is None:
+        return [float(np.sqrt(k1 / eq.mass) / (2 * np.pi))]
+    k2 = 2 * eq.frame.mount_stiffness * eq.frame.dynamic_stiffness_ratio
+    return [float(v) for v in two_stage_frequencies(eq.mass, eq.frame.mass, k1, k2)]
+
+
+def unit_warnings(eq: EquipmentSpec, bending: list[tuple[str, float]],
+                  vehicle_bending: list[tuple[str, float]] | None = None) -> list[str]:
+    """Warnings where a unit's suspension frequency or an unbalance order meets a carbody bending mode.
+
+    ``bending``: the reference modes for the suspension frequency (:func:`reference_bending`);
+    ``vehicle_bending``: the vehicle's own bending modes, where forced responses peak, for the unbalance
+    orders (``bending`` when not given).
+    """
+    out = []
+    for fs in suspension_frequencies(eq):
+        for lab, fb in bending:
+            if abs(fs - fb) <= NEAR_SUSPENSION * fb:
+                out.append(f"{eq.name}: suspension frequency {fs:.2f} Hz is within {abs(fs / fb - 1):.0%} of "
+                           f"{lab} ({fb:.2f} Hz without the unit); the unit and the carbody will exchange "
+                           "energy (resonance)")
+    if eq.running_frequency is not None:
+        for n in UNBALANCE_ORDERS:
+            fu = n * eq.running_frequency
+            for lab, fb in (vehicle_bending if vehicle_bending is not None else bending):
+                if abs(fu - fb) <= NEAR_UNBALANCE * fb:
+                    out.append(f"{eq.name}: unbalance order {n} at {fu:.2f} Hz is within {abs(fu / fb - 1):.0%} of "
+                               f"{lab} ({fb:.2f} Hz)")
+    return out
+
+
+def vehicle_section(spec: VehicleSpec) -> Section:
+    """The vehicle's data as read (key values and units)."""
+    c, b = spec.carbody, spec.bogies
+    rows = [["carbody mass", c.mass, "kg"], ["carbody pitch inertia", c.pitch_inertia, "kg m^2"],
+            ["carbody length", c.length, "m"], ["bending stiffness EI", c.bending_stiffness, "N m^2"],
+            ["flexible modes kept", c.flexible_modes, ""], ["modal damping ratio", c.damping_ratio, ""],
+            ["bogie mass", b.mass, "kg"], ["bogie centre half distance", b.centre_half_distance, "m"],
+            ["half wheelbase", b.wheelbase_half, "m"],
+            ["secondary stiffness / damping (per bogie)", f"{spec.secondary.stiffness:.4g} / {spec.secondary.damping:.4g}",
+             "N/m / N s/m"],
+            ["primary stiffness / damping (per axle)", f"{spec.primary.stiffness:.4g} / {spec.primary.damping:.4g}",
+             "N/m / N s/m"], ["design speed", spec.design_speed, "km/h"]]
+    units = [[eq.name, eq.mass, eq.position, eq.mount_stiffness, eq.dynamic_stiffness_ratio,
+              "two-stage" if eq.frame else "single", ", ".join(f"{f:.2f}" for f in suspension_frequencies(eq))]
+             for eq in spec.equipment]
+    paras = [_p(spec.description) if spec.description else "",
+             html_table(["quantity", "value", "unit"], rows),
+             html_table(["unit", "mass (kg)", "x (m)", "k static per mount (N/m)", "dyn/static", "isolation",
+                         "rigid-base suspension frequencies (Hz)"], units) if units else _p("No under-floor units.")]
+    return Section("vehicle", f"Vehicle {spec.name}", tuple(p for p in paras if p))
+
+
+def modes_section(spec: VehicleSpec) -> Section:
+    """Modes table, carbody mode shapes along the length, and the modes as NetCDF."""
+    system = vertical_system(spec)
+    modes = modal_analysis(system)
+    x = np.linspace(0.0, spec.carbody.length, 101)
+    along = modes.along(system, x)
+    ds = modes.data.copy()
+    ds["shape_along_carbody"] = along.rename({"x": "x"}).assign_coords(x=("x", x, {"units": "m"}))
+    ds.attrs.update(vehicle=spec.name, analysis="modes")
+    rows = []
+    for i, rec in enumerate(modes.to_records()):
+        top = max(rec["energy"].items(), key=lambda kv: kv[1])
+        rows.append([i + 1, rec["label"], rec["frequency_hz"], rec["damping_ratio"], f"{top[0]} {top[1]:.0%}"])
+    paras = (_p(f"{len(modes)} modes of the vertical model (carbody bounce, pitch and {spec.carbody.flexible_modes} "
+                "free-free bending modes; bogies; units and frames). Labels name the body with the largest share "
+                "of kinetic energy and its dominant motion."),
+             html_table(["#", "mode", "frequency (Hz)", "damping ratio", "largest energy share"], rows))
+    return Section("modes", "Modes", paras, figures={"mode_shapes": lambda: modes.plot(system, spec.carbody.length)},
+                   datasets={"modes": ds})
+
+
+def _unit_figures(name: str, frf: xr.Dataset, tr: xr.Dataset, unb: xr.Dataset, imp: xr.Dataset,
+                  bending: list[float], running: float | None):
+    from railvib.plotting.studies import curves
+
+    f = frf["frequency"].values
+    h = frf["H"].isel(input=0)
+
+    def fig_frf():
+        ys = {o: np.abs(h.sel(output=o).values) for o in frf["output"].values if not str(o).startswith("force")}
+        return curves(f, ys, "frequency (Hz)", "accelerance |a/F| (m/s^2/N)",
+                      f"{name}: frequency response to a force on the unit (dotted: bending modes)", logx=True,
+                      vlines=bending)
+
+    def fig_tr():
+        ys = {"acceleration |a_carbody / a_unit|": np.abs(tr["acceleration"].values),
+              "force |F_mounts / F_applied|": np.abs(tr["force"].values)}
+        return curves(f, ys, "frequency (Hz)", "transmissibility", f"{name}: transmissibility to the carbody",
+                      logx=True, vlines=bending)
+
+    def fig_unb():
+        fu = unb["frequency"].values
+        ys = {str(o): unb["amplitude"].sel(output=o).values for o in unb["output"].values}
+        marks = list(bending) + ([running * n for n in UNBALANCE_ORDERS if running * n <= fu[-1]] if running else [])
+        return curves(fu, ys, "running frequency (Hz)", "acceleration amplitude (m/s^2)",
+                      f"{name}: steady unbalance response, U = {unb.attrs['unbalance_kgm']:g} kg m", vlines=marks)
+
+    def fig_imp():
+        from railvib.plotting.studies import figure
+
+        fig = figure(figsize=(8, 4.5))
+        ax = fig.add_subplot()
+        for o in imp["output"].values:
+            ax.plot(imp["time"].values, imp["y"].sel(output=o).values, lw=0.8, label=str(o))
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("acceleration (m/s^2)")
+        ax.set_title(f"{name}: impact train (10 kN half-sine, 0.1 s, every 1.5 s)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        return fig
+
+    return {f"{name}_frf": fig_frf, f"{name}_transmissibility": fig_tr, f"{name}_unbalance": fig_unb,
+            f"{name}_impact": fig_imp}
+
+
+def unit_section(spec: VehicleSpec, unit: str, modes: Modes | None = None, points: int = 1500) -> Section:
+    """Frequency responses, transmissibility, unbalance and impact responses of one unit, with warnings.
+
+    ``modes``: the vehicle's modes (computed when not given).
+    """
+    eq = spec.unit(unit)
+    if modes is None:
+        modes = modal_analysis(vertical_system(spec))
+    bending = reference_bending(spec, unit)
+    vehicle_bending = bending_modes(modes)
+    x1, x2 = mount_positions(spec, unit)
+    above = f"acceleration:carbody@{eq.position:.6g}"
+    outs = [above, f"acceleration:{unit}"] + ([f"acceleration:{unit}.frame"] if eq.frame else []) + [f"force:{unit}.mounts"]
+    freq = np.geomspace(0.1, 100.0, points)
+    frf = vehicle_frf(spec, [f"force:{unit}"], outs, freq)
+    tr = transmissibility(spec, unit, freq)
+    u = eq.unbalance if eq.unbalance is not None else DEFAULT_UNBALANCE
+    fu = np.linspace(1.0, 100.0, points)
+    unb = unbalance_response(spec, unit, u, fu, [above, f"acceleration:{unit}"])
+    imp = simulate(spec, [HalfSinePulses(f"force:{unit}", **IMPACT)], [above, f"acceleration:{unit}"],
+                   IMPACT_SECONDS, IMPACT_DT)
+    y = imp["y"].transpose("output", "time").values
+    peak, rms = np.max(np.abs(y), axis=-1), np.sqrt(np.mean(y**2, axis=-1))
+    fs = suspension_frequencies(eq)
+    try:
+        coupled = float(modes.frequency_hz[modes.find(f"{unit} bounce")])
+    except ModelError:  # a unit whose bounce is not a separate mode (rigid mounts): report none
+        coupled = float("nan")
+    amp_car = unb["amplitude"].isel(output=0).values
+    i_max = int(np.argmax(amp_car))
+    rows = [["rigid-base suspension frequency", ", ".join(f"{v:.2f}" for v in fs), "Hz"],
+            ["unit bounce mode on the vehicle", f"{coupled:.2f}", "Hz"],
+            ["carbody mount points x", f"{x1:.3g}, {x2:.3g}", "m"],
+            ["|T| acceleration at 50 Hz", float(np.abs(np.interp(50.0, freq, np.abs(tr['acceleration'].values)))), "1"],
+            ["|T| force at 50 Hz", float(np.interp(50.0, freq, np.abs(tr['force'].values))), "1"],
+            ["unbalance U", u, "kg m"],
+            ["largest carbody unbalance response (1-100 Hz)", f"{amp_car[i_max]:.4g} at {fu[i_max]:.1f} Hz", "m/s^2"],
+            ["impact: carbody peak / r.m.s.", f"{peak[0]:.4g} / {rms[0]:.4g}", "m/s^2"],
+            ["impact: unit peak / r.m.s.", f"{peak[1]:.4g} / {rms[1]:.4g}", "m/s^2"]]
+    if eq.running_frequency is not None:
+        fr = eq.running_frequency
+        a_run = float(np.interp(fr, fu, amp_car)) if fu[0] <= fr <= fu[-1] else float("nan")
+        rows.insert(6, ["carbody response at the running frequency", f"{a_run:.4g} at {fr:g} Hz", "m/s^2"])
+    warnings = tuple(unit_warnings(eq, bending, vehicle_bending))
+    paras = [_p(f"{unit}: {eq.mass:g} kg at x = {eq.position:g} m, "
+                f"{'two-stage on a ' + format(eq.frame.mass, 'g') + ' kg frame' if eq.frame else 'single-stage'}; "
+                f"outputs on the carbody are taken above the unit (x = {eq.position:g} m). "
+                f"Unbalance U = {u:g} kg m{' (default; no unbalance key)' if eq.unbalance is None else ''}. "
+                "Its suspension frequencies are judged against the carbody bending modes of the vehicle without "
+                "it, the absorber's primary system (" + ", ".join(f"{lab} {f:.2f} Hz" for lab, f in bending) + "), its unbalance orders "
+                "against the vehicle's own bending modes."),
+             html_table(["quantity", "value", "unit"], rows)]
+    if warnings:
+        paras.append("<ul>" + "".join(f"<li class='warn'>{html.escape(w)}</li>" for w in warnings) + "</ul>")
+    imp.attrs["impact"] = "10 kN half-sine, 0.1 s, period 1.5 s"
+    data = {f"{unit}_frf": frf, f"{unit}_transmissibility": tr, f"{unit}_unbalance": unb, f"{unit}_impact": imp}
+    figs = _unit_figures(unit, frf, tr, unb, imp, [f for _, f in vehicle_bending], eq.running_frequency)
+    return Section(f"unit-{unit}", f"Unit {unit}", tuple(paras), figures=figs, datasets=data, warnings=warnings)
+
+
+def static_section(spec: VehicleSpec) -> Section:
+    """Static deflection under gravity of every suspension element and mount (static stiffness)."""
+    defl = static_deflections(vertical_model(spec))
+    rows = [[d.element, d.group, d.deflection * 1e3, d.force / 1e3] for d in defl]
+    warnings = tuple(f"{d.element}: static deflection {d.deflection * 1e3:.1f} mm exceeds "
+                     f"{MOUNT_DEFLECTION_LIMIT * 1e3:g} mm" for d in defl
+                     if d.group.endswith(("mounts", "stage1")) and d.deflection > MOUNT_DEFLECTION_LIMIT)
+    ds = xr.Dataset({"deflection": ("element", [d.deflection for d in defl], {"units": "m"}),
+                     "force": ("element", [d.force for d in defl], {"units": "N"}),
+                     "group": ("element", [d.group for d in defl])},
+                    coords={"element": [d.element for d in defl]}, attrs={"analysis": "static deflection under gravity"})
+    paras = (_p("Compression of each element under gravity with the static (not dynamic) stiffness."),
+             html_table(["element", "group", "deflection (mm)", "force (kN)"], rows))
+    return Section("static", "Static deflections", paras, datasets={"static": ds}, warnings=warnings)
+
+
+def vertical_sections(spec: VehicleSpec) -> list[Section]:
+    """All sections of a vertical vehicle, in report order."""
+    modes = modal_analysis(vertical_system(spec))
+    out = [vehicle_section(spec), modes_section(spec)]
+    out += [unit_section(spec, eq.name, modes) for eq in spec.equipment]
+    out.append(static_section(spec))
+    return out
