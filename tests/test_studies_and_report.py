@@ -162,3 +162,24 @@ def test_transmissibility_high_frequency_matches_sdof_on_stiff_carbody(emu):
     eq = spec.unit("transformer")
     ref = sdof_transmissibility(eq.mass, 2 * eq.mount_stiffness, 2 * eq.mount_damping, f)
     np.testing.assert_allclose(np.abs(t), np.abs(ref), rtol=2e-3)
+
+
+def test_unbalance_findings_are_computed_from_the_data():
+    from railvib.studies import unbalance
+
+    res = unbalance.run(points=600)
+    ds = res.data["unbalance"]
+    assert [f.holds for f in res.findings] == [f.holds for f in unbalance.findings(ds)]
+    assert res.findings[0].holds  # carbody grows with stiffness, unit hardly changes (the paper's finding)
+    # reverse the stiffness order of the carbody response: the first finding must then fail
+    flipped = ds.copy()
+    flipped["carbody_acceleration"] = ds["carbody_acceleration"][:, ::-1].assign_coords(
+        mount_stiffness=ds["mount_stiffness"])
+    assert not unbalance.findings(flipped)[0].holds
+
+
+def test_report_base_section_matches_rigid_body_limit(report_dir):
+    ds = load_dataset(report_dir / "base_airspring.nc")
+    h = ds["H"].isel(input=0)
+    # far below the bounce frequency the carbody follows the base: |z/g| -> 1
+    assert float(np.abs(h.isel(frequency=0)).max()) == pytest.approx(1.0, abs=0.02)

@@ -250,6 +250,37 @@ def unit_section(spec: VehicleSpec, unit: str, modes: Modes | None = None, point
     return Section(f"unit-{unit}", f"Unit {unit}", tuple(paras), figures=figs, datasets=data, warnings=warnings)
 
 
+def base_section(spec: VehicleSpec, points: int = 1500) -> Section:
+    """Amplitude–frequency characteristics under base motion g(t) = A sin ωt below both air springs.
+
+    The seed paper's test set-up: bogies removed, the air springs on a shaker. Displacement ratios
+    |z/g| along the carbody (ends, quarter points, centre) and of every unit.
+    """
+    L = spec.carbody.length
+    xs = [0.0, L / 4, L / 2, 3 * L / 4, L]
+    outs = [f"displacement:carbody@{x:.6g}" for x in xs] + [f"displacement:{eq.name}" for eq in spec.equipment]
+    freq = np.geomspace(0.1, 100.0, points)
+    frf = vehicle_frf(spec, ["airspring"], outs, freq)
+    mag = np.abs(frf["H"].isel(input=0).values)
+    rows = []
+    for o, m in zip(outs, mag):
+        i = int(np.argmax(m))
+        rows.append([o, float(m[i]), float(freq[i]), float(np.interp(10.0, freq, m)), float(np.interp(50.0, freq, m))])
+    frf.attrs["analysis"] = "base motion under both air springs (bogies removed): displacement / base displacement"
+
+    def fig():
+        from railvib.plotting.studies import curves
+
+        return curves(freq, {o: m for o, m in zip(outs, mag)}, "frequency (Hz)", "|z / g|",
+                      "Amplitude-frequency characteristics, base motion under the air springs", logx=True)
+
+    paras = (_p("Base motion g(t) = A sin(2 pi f t) under both air springs with the bogies removed (the paper's "
+                "amplitude-frequency characteristics); ratio of displacement amplitudes."),
+             html_table(["output", "peak |z/g|", "at (Hz)", "|z/g| at 10 Hz", "|z/g| at 50 Hz"], rows))
+    return Section("base", "Base excitation under the air springs", paras, figures={"base_airspring": fig},
+                   datasets={"base_airspring": frf})
+
+
 def static_section(spec: VehicleSpec) -> Section:
     """Static deflection under gravity of every suspension element and mount (static stiffness)."""
     defl = static_deflections(vertical_model(spec))
@@ -271,5 +302,5 @@ def vertical_sections(spec: VehicleSpec) -> list[Section]:
     modes = modal_analysis(vertical_system(spec))
     out = [vehicle_section(spec), modes_section(spec)]
     out += [unit_section(spec, eq.name, modes) for eq in spec.equipment]
-    out.append(static_section(spec))
+    out += [base_section(spec), static_section(spec)]
     return out
