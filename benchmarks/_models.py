@@ -57,3 +57,25 @@ def vehicle_like_chain(n: int = 24, n_inputs: int = 2, seed: int = 1) -> tuple[L
         force,
     ])
     return system, outputs
+
+
+def vehicle_model(name: str = "emu-trailer") -> tuple[LinearSystem, OutputSet]:
+    """A built-in vehicle's vertical system (unit forces and wheelset inputs) with carbody/unit outputs."""
+    from railvib.models.vertical import vertical_system
+    from railvib.spec import load_vehicle
+
+    spec = load_vehicle(name)
+    system = vertical_system(spec)
+    outs = [f"acceleration:carbody@{spec.carbody.length / 2:.6g}", f"acceleration:carbody@{spec.carbody.length / 4:.6g}"]
+    outs += [f"acceleration:{eq.name}" for eq in spec.equipment]
+    outs += [f"force:{eq.name}.mounts" for eq in spec.equipment]
+    return system, system.output_set(outs)
+
+
+def model_from_args(args) -> tuple[LinearSystem, OutputSet, str, list[int]]:
+    """The benchmark model: ``--vehicle NAME`` (all its inputs) or the random chain (``--dofs``, ``--inputs``)."""
+    if getattr(args, "vehicle", None):
+        system, outputs = vehicle_model(args.vehicle)
+        return system, outputs, f"vehicle {args.vehicle}, {system.n} DOF", list(range(len(system.inputs)))
+    system, outputs = vehicle_like_chain(args.dofs, args.inputs)
+    return system, outputs, f"random chain, {args.dofs} DOF", list(range(args.inputs))

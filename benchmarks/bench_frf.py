@@ -18,7 +18,7 @@ import numpy as np
 import scipy.signal
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _models import vehicle_like_chain  # noqa: E402
+from _models import model_from_args  # noqa: E402
 
 from railvib.analysis.frequency_response import _state_space, frequency_response  # noqa: E402
 
@@ -41,16 +41,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dofs", type=int, default=24)
     ap.add_argument("--inputs", type=int, default=2)
+    ap.add_argument("--vehicle", default=None, help="a built-in vehicle (its wheelset inputs) instead of the chain")
     ap.add_argument("--nf", type=int, default=2000)
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
 
-    system, outputs = vehicle_like_chain(args.dofs, args.inputs)
+    system, outputs, label, cols = model_from_args(args)
     freq = np.linspace(0.1, 100.0, args.nf)
     omega = 2 * np.pi * freq
-    ss = _state_space(system, outputs, list(range(args.inputs)))
+    ss = _state_space(system, outputs, cols)
     p, m = ss.d.shape
-    print(f"model: {args.dofs} DOF ({ss.a.shape[0]} states), {m} inputs, {p} outputs, {args.nf} frequencies")
+    print(f"model: {label} ({ss.a.shape[0]} states), {m} inputs, {p} outputs, {args.nf} frequencies")
 
     results: dict[str, tuple[float, np.ndarray]] = {}
     t, ds = best_of(lambda: frequency_response(system, None, outputs, freq, "modal"), args.repeat)

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.signal
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _models import vehicle_like_chain  # noqa: E402
+from _models import model_from_args  # noqa: E402
 
 from railvib.analysis.frequency_response import _state_space  # noqa: E402
 from railvib.analysis.time_response import time_response  # noqa: E402
@@ -37,21 +37,22 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dofs", type=int, default=24)
     ap.add_argument("--inputs", type=int, default=2)
+    ap.add_argument("--vehicle", default=None, help="a built-in vehicle (its wheelset inputs) instead of the chain")
     ap.add_argument("--seconds", type=float, default=300.0)
     ap.add_argument("--rate", type=float, default=1000.0)
     ap.add_argument("--cases", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    system, outputs = vehicle_like_chain(args.dofs, args.inputs)
+    system, outputs, label, cols = model_from_args(args)
     dt = 1.0 / args.rate
     t = np.arange(int(round(args.seconds * args.rate)) + 1) * dt
     rng = np.random.default_rng(0)
     # a band-limited random track-like input (m): filtered white noise
     sos = scipy.signal.butter(4, 30.0, fs=args.rate, output="sos")
-    w = scipy.signal.sosfilt(sos, rng.normal(size=(t.size, args.inputs, args.cases)) * 1e-3, axis=0)
-    ss = _state_space(system, outputs, list(range(args.inputs)))
-    print(f"model: {args.dofs} DOF ({ss.a.shape[0]} states), {args.inputs} inputs, {ss.c.shape[0]} outputs, "
+    w = scipy.signal.sosfilt(sos, rng.normal(size=(t.size, len(cols), args.cases)) * 1e-3, axis=0)
+    ss = _state_space(system, outputs, cols)
+    print(f"model: {label} ({ss.a.shape[0]} states), {len(cols)} inputs, {ss.c.shape[0]} outputs, "
           f"{t.size} samples, {args.cases} load case(s)")
 
     t_ours, ds = best_of(lambda: time_response(system, outputs, t, w), args.repeat)
