@@ -25,6 +25,11 @@ Two methods give the same ``H``:
     modes), or when a direct solve at a few check frequencies differs by more than ``MODAL_RTOL``
     of the peak ``|H|``, the function falls back to ``"direct"`` and says so in ``attrs``.
 
+Internal states (Maxwell branches, see :mod:`railvib.core.system`) are a first-order part of the
+state: ``"direct"`` solves the augmented ``Z(ω)`` (the branch rows are ``k + iωc`` on the stroke, which
+eliminated give the branch's dynamic stiffness ``k iωc / (k + iωc)``); ``"modal"`` transforms the
+second-order DOFs by their undamped modes, keeps the strokes physical and balances the result.
+
 Accuracy is relative to the peak of each (output, input) pair over the frequencies asked for:
 deep in a roll-off (a long chain's transmissibility falls far below the peak) the modal sum of
 residues cannot resolve values below about ``1e-12`` of the peak; ask for ``"direct"`` there.
@@ -40,7 +45,7 @@ import scipy.linalg
 import xarray as xr
 
 from railvib.core.system import LinearSystem, OutputSet
-from railvib.errors import AnalysisError
+from railvib.errors import AnalysisError, ModelError
 
 __all__ = ["MODAL_MAX_CONDITION", "MODAL_RTOL", "ModalForm", "frequency_response", "modal_form"]
 
@@ -93,6 +98,8 @@ def _is_symmetric(a: np.ndarray) -> bool:
 
 def _undamped_first_order(system: LinearSystem, out: OutputSet, cols: list[int]):
     """Scaled first-order form in undamped modal coordinates, or ``None`` if M, K are unsuitable."""
+    if system.n_internal:
+        return _undamped_first_order_internal(system, out, cols)
     m, k = system.m, system.k
     if not (_is_symmetric(m) and _is_symmetric(k)):
         return None
@@ -112,6 +119,51 @@ def _undamped_first_order(system: LinearSystem, out: OutputSet, cols: list[int])
     d = out.td[:, cols] + dv @ p1 + da @ (p0 - cm @ p1)
     e = out.tv[:, cols] + da @ p1
     return a, b, c, d, e
+
+
+def _undamped_first_order_internal(system: LinearSystem, out: OutputSet, cols: list[int]):
+    """As :func:`_undamped_first_order` with internal states: ``x = [Ω η, u, η' − ΦᵀB1 w]``, balanced.
+
+    ``Φ`` are the undamped modes of the second-order DOFs with the branches' springs held at the
+    stroke ``u = 0`` (``Kss``); the internal states stay physical, and a diagonal balancing (exact in
+    floating point) evens out their scale against the modal ones.
+    """
+    try:
+        blk = system.internal_blocks()
+    except ModelError:  # the structure is checked (with its message) where the state space is built
+        return None
+    ms, kss = blk["Ms"], blk["Kss"]
+    if not (_is_symmetric(ms) and _is_symmetric(kss)):
+        return None
+    try:
+        w2, phi = scipy.linalg.eigh(kss, ms)
+    except np.linalg.LinAlgError:
+        return None
+    ns, nu = system.n_second, system.n_internal
+    if np.any(out.sa[:, ns:]):
+        return None
+    omega = np.sqrt(np.clip(w2, 0.0, None))
+    s = np.where(omega > 1e-9 * max(omega.max(), 1e-300), omega, 1.0)
+    cm = phi.T @ blk["Cs"] @ phi
+    p0, p1 = phi.T @ blk["B0s"][:, cols], phi.T @ blk["B1s"][:, cols]
+    cu_k = np.linalg.solve(blk["Cu"], np.hstack([blk["Kus"] @ phi, blk["Kuu"], blk["B0u"][:, cols]]))
+    a = np.zeros((2 * ns + nu, 2 * ns + nu))
+    a[:ns, ns + nu:] = np.diag(s)
+    a[ns:ns + nu, :ns] = -cu_k[:, :ns] / s
+    a[ns:ns + nu, ns:ns + nu] = -cu_k[:, ns:ns + nu]
+    a[ns + nu:, :ns] = -np.diag(w2 / s)
+    a[ns + nu:, ns:ns + nu] = -phi.T @ blk["Ksu"]
+    a[ns + nu:, ns + nu:] = -cm
+    bu = cu_k[:, ns + nu:]
+    bv = p0 - cm @ p1
+    b = np.vstack([s[:, None] * p1, bu, bv])
+    dd, dv, da = out.sd[:, :ns] @ phi, out.sv[:, :ns] @ phi, out.sa[:, :ns] @ phi
+    du, dvu = out.sd[:, ns:], out.sv[:, ns:]
+    c = np.hstack([dd / s, du, dv]) + dvu @ a[ns:ns + nu] + da @ a[ns + nu:]
+    d = out.td[:, cols] + dv @ p1 + dvu @ bu + da @ bv
+    e = out.tv[:, cols] + da @ p1
+    a_bal, (scale, _perm) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    return a_bal, b / scale[:, None], c * scale[None, :], d, e
 
 
 def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] | None = None) -> ModalForm:
@@ -154,7 +206,8 @@ def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] |
 def _state_space(system: LinearSystem, outputs: OutputSet, cols: list[int]):
     """``system.state_space`` for a subset of the inputs."""
     sub = LinearSystem(system.dofs, system.dof_body, system.dof_motion, system.m, system.c, system.k,
-                       tuple(system.inputs[j] for j in cols), system.b0[:, cols], system.b1[:, cols])
+                       tuple(system.inputs[j] for j in cols), system.b0[:, cols], system.b1[:, cols],
+                       n_internal=system.n_internal)
     return sub.state_space(outputs)
 
 

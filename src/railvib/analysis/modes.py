@@ -6,6 +6,10 @@ with the largest share of kinetic energy and, within it, the DOF with the larges
 (``"carbody bending 1"``, ``"transformer bounce"``). Overdamped roots (real λ) are not modes of
 vibration; they are counted in the result's attrs. Undamped frequencies (the eigenproblem K φ = ω² M φ,
 on the symmetric part of K) are given beside them.
+
+Internal states (Maxwell branches) are part of the first-order system, so their effect on the damped
+modes is exact; their relaxation roots are real (counted as overdamped). They carry no kinetic energy.
+The undamped frequencies condense them out statically (branches relaxed, carrying no force).
 """
 
 from __future__ import annotations
@@ -110,7 +114,10 @@ def modal_analysis(system: LinearSystem) -> Modes:
     """Damped and undamped modes of ``system``, sorted by natural frequency."""
     n = system.n
     m, c, k = system.m, system.c, system.k
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
+    if system.n_internal:
+        a = system.state_matrix()
+    else:
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
     lam, vec = np.linalg.eig(a)
     scale = np.maximum(np.abs(lam), 1.0)
     oscillating = lam.imag > 1e-9 * scale
@@ -126,19 +133,24 @@ def modal_analysis(system: LinearSystem) -> Modes:
     zeta = np.where(wn > 0, -lam.real / np.where(wn > 0, wn, 1.0), 0.0)
     # kinetic energy per DOF (diagonal of M; exact for the block-diagonal body mass matrices)
     e_dof = (np.abs(psi.T) ** 2) * np.diag(m)
-    e_dof /= e_dof.sum(axis=1, keepdims=True)
+    total = e_dof.sum(axis=1, keepdims=True)
+    e_dof /= np.where(total > 0, total, 1.0)
     bodies = list(system.bodies) or sorted(set(system.dof_body))
     body_arr = np.asarray(system.dof_body)
     energy = np.stack([e_dof[:, body_arr == b].sum(axis=1) for b in bodies], axis=1)
     ref = np.argmax(e_dof, axis=1)
     psi = psi / psi[ref, np.arange(psi.shape[1])]
     labels = _labels(e_dof, system.dof_body, system.dof_motion, bodies)
-    ksym = 0.5 * (k + k.T)
-    w2 = sla.eigh(ksym, m, eigvals_only=True)
+    ksym, msym = 0.5 * (k + k.T), m
+    if system.n_internal:  # internal states relaxed: statically condensed out (a branch then carries no force)
+        ns = system.n_second
+        ksym = ksym[:ns, :ns] - ksym[:ns, ns:] @ np.linalg.solve(ksym[ns:, ns:], ksym[ns:, :ns])
+        msym = m[:ns, :ns]
+    w2 = sla.eigh(ksym, msym, eigvals_only=True)
     undamped = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
     nm = len(lam)
     und = np.full(nm, np.nan)
-    und[: min(nm, n)] = undamped[: min(nm, n)]
+    und[: min(nm, undamped.size)] = undamped[: min(nm, undamped.size)]
     ds = xr.Dataset(
         {
             "frequency_hz": ("mode", wn / (2 * np.pi), {"units": "Hz", "long_name": "natural frequency |lambda|/2pi"}),

@@ -191,7 +191,8 @@ def time_response(
         Input rates (same shape as ``w``), used only for the ``E w'`` feedthrough; ``None`` takes
         :func:`numpy.gradient` of ``w``.
     x0
-        Initial ``[q, q']`` (2n,) or (2n, ncases) at ``t[0]``; ``None`` starts at rest.
+        Initial ``[q, q']`` (2n,) or (2n, ncases) at ``t[0]``; ``None`` starts at rest. With internal
+        states q holds them too and q' only the second-order DOFs (``system.n_state`` values).
     inputs
         Names of the inputs that ``w``'s columns drive (keyword); ``None`` for all, in the system's order.
     block_size
@@ -220,16 +221,18 @@ def time_response(
     sub = OutputSet(outputs.names, outputs.quantities, outputs.sd, outputs.sv, outputs.sa,
                     outputs.td[:, cols], outputs.tv[:, cols])
     ss = _state_space(system, sub, cols)
-    x_phys = np.zeros((2 * n, nc))
+    ns, nx = system.n_second, system.n_state
+    x_phys = np.zeros((nx, nc))
     if x0 is not None:
         x0a = np.asarray(x0, dtype=float)
         x0a = x0a[:, None] if x0a.ndim == 1 else x0a
-        if x0a.shape not in ((2 * n, 1), (2 * n, nc)):
-            raise AnalysisError(f"x0: shape {np.shape(x0)}, expected ({2 * n},) or ({2 * n}, {nc}) = [q, q']")
+        if x0a.shape not in ((nx, 1), (nx, nc)):
+            raise AnalysisError(f"x0: shape {np.shape(x0)}, expected ({nx},) or ({nx}, {nc}) = [q, q'] "
+                                f"(q' of the {ns} second-order DOFs)")
         x_phys = x_phys + x0a
-        x_phys[n:] -= ss.b[:n] @ w3[0]  # state velocity v = q' - M^-1 B1 w
+        x_phys[n:] -= ss.b[:ns] @ w3[0]  # state velocity v = q' - M^-1 B1 w
     if block_size is None:
-        block_size = _default_block_size(nt, 2 * n, len(outputs.names), nm)
+        block_size = _default_block_size(nt, nx, len(outputs.names), nm)
     elif not (isinstance(block_size, (int, np.integer)) and block_size >= 1):
         raise AnalysisError(f"block_size={block_size!r}: expected an integer >= 1")
     phi, ga, gb = foh_discretise(ss.a, ss.b, dt)

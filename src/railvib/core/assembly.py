@@ -4,6 +4,10 @@
 relative displacement; an element on a prescribed input adds ``T_aᵀ k e`` to ``B0`` and ``T_aᵀ c e``
 to ``B1`` (``e``: the directions the input moves). Names, not indices, at the interface: DOFs are
 ``BODY.DOF``, outputs are resolved from text (see :meth:`Model.resolve`).
+
+Maxwell branches (:class:`~railvib.core.elements.MaxwellBranch`) add one internal state each, the
+damper stroke ``s``, after all body DOFs: ``K`` gets ``k [Tᵀn; −1][nᵀT, −1]``, ``C`` gets ``c`` on the
+state, and a branch on an input adds ``k Tᵀn nᵀe`` to ``B0`` and ``−k nᵀe`` to the state's row.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from railvib.core.body import Body
-from railvib.core.elements import DIRECTIONS, PointForce, PointRef, SpringDamper
+from railvib.core.elements import DIRECTIONS, MaxwellBranch, PointForce, PointRef, SpringDamper
 from railvib.core.system import QUANTITIES, Input, LinearSystem, Output
 from railvib.errors import ModelError, nearest
 
@@ -50,6 +54,8 @@ class Model:
         outputs written ``BODY@X``; None where a model has no such coordinate.
     default_direction
         Direction of an output whose name gives none (``"z"`` for the vertical model).
+    branches
+        Maxwell branches (series spring–dampers); each adds an internal state ``NAME.stroke``.
     """
 
     bodies: tuple[Body, ...]
@@ -59,6 +65,7 @@ class Model:
     points: dict[str, PointRef] = field(default_factory=dict)
     locate: Callable[[str, float], PointRef] | None = None
     default_direction: str = "z"
+    branches: tuple[MaxwellBranch, ...] = ()
 
     def __post_init__(self) -> None:
         names = [b.name for b in self.bodies]
@@ -67,7 +74,10 @@ class Model:
         inputs = [f.name for f in self.forces] + [d.name for d in self.displacement_inputs]
         if len(set(inputs)) != len(inputs):
             raise ModelError(f"inputs: names must be unique, got {inputs}")
-        for el in self.elements:
+        el_names = [el.name for el in self.branches]
+        if len(set(el_names)) != len(el_names):
+            raise ModelError(f"branches: names must be unique, got {el_names}")
+        for el in tuple(self.elements) + tuple(self.branches):
             for p in (el.a, el.b):
                 if p is not None and p.body not in names:
                     raise ModelError(f"element {el.name!r}: body {p.body!r} unknown; {nearest(p.body, names)}")
@@ -84,8 +94,14 @@ class Model:
         return out
 
     @property
-    def n(self) -> int:
+    def n_body_dofs(self) -> int:
+        """DOFs of the bodies (the second-order DOFs), before the internal states."""
         return sum(b.n for b in self.bodies)
+
+    @property
+    def n(self) -> int:
+        """All DOFs: the bodies' and one internal state per Maxwell branch."""
+        return self.n_body_dofs + len(self.branches)
 
     def body(self, name: str) -> Body:
         for b in self.bodies:
@@ -101,7 +117,7 @@ class Model:
         t[:, off: off + body.n] = body.point_map(p.r)
         return t
 
-    def relative_map(self, el: SpringDamper) -> np.ndarray:
+    def relative_map(self, el: SpringDamper | MaxwellBranch) -> np.ndarray:
         t = self.point_map(el.a)
         if el.b is not None:
             t = t - self.point_map(el.b)
@@ -134,11 +150,21 @@ class Model:
             out[o: o + b.n, o: o + b.n] = getattr(b, which)()
         return out
 
+    def _branch_row(self, i: int, br: MaxwellBranch) -> np.ndarray:
+        """Row g with ``g q = δ − s``: the branch's spring elongation (inputs aside)."""
+        g = np.asarray(br.direction) @ self.relative_map(br)
+        g[self.n_body_dofs + i] = -1.0
+        return g
+
     def stiffness_matrix(self, static: bool = False) -> np.ndarray:
+        """Stiffness (n x n); ``static`` takes mounts at their static stiffness (branches carry no static load)."""
         k = self._body_matrix("stiffness_matrix")
         for el in self.elements:
             t = self.relative_map(el)
             k += t.T @ (el.static_stiffness if static else el.dynamic_stiffness) @ t
+        for i, br in enumerate(self.branches):
+            g = self._branch_row(i, br)
+            k += br.stiffness * np.outer(g, g)
         return k
 
     def damping_matrix(self) -> np.ndarray:
@@ -146,6 +172,9 @@ class Model:
         for el in self.elements:
             t = self.relative_map(el)
             c += t.T @ el.damping @ t
+        for i, br in enumerate(self.branches):
+            j = self.n_body_dofs + i
+            c[j, j] += br.damping
         return c
 
     def input_matrices(self, static: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -162,6 +191,12 @@ class Model:
             e = self._input_direction(el.input)
             b0[:, j] += ta.T @ (el.static_stiffness if static else el.dynamic_stiffness) @ e
             b1[:, j] += ta.T @ el.damping @ e
+        for i, br in enumerate(self.branches):
+            if br.input is None:
+                continue
+            j = names.index(br.input)
+            ne = float(np.asarray(br.direction) @ self._input_direction(br.input))
+            b0[:, j] += br.stiffness * ne * self._branch_row(i, br)
         return b0, b1
 
     def gravity_load(self) -> np.ndarray:
@@ -179,10 +214,15 @@ class Model:
             dofs += [f"{b.name}.{d}" for d in b.dof_names]
             dof_body += [b.name] * b.n
             motion += list(b.dof_motions)
+        for br in self.branches:
+            dofs.append(f"{br.name}.stroke")
+            dof_body.append(br.name)
+            motion.append("damper stroke")
         return LinearSystem(
             dofs=tuple(dofs), dof_body=tuple(dof_body), dof_motion=tuple(motion),
             m=self.mass_matrix(), c=self.damping_matrix(), k=self.stiffness_matrix(),
             inputs=self.inputs, b0=b0, b1=b1, resolver=self._resolver, bodies=tuple(b.name for b in self.bodies),
+            n_internal=len(self.branches),
         )
 
     # --- outputs ------------------------------------------------------------------------------
@@ -190,7 +230,7 @@ class Model:
         return self.resolve(name)
 
     def groups(self) -> list[str]:
-        return sorted({el.group for el in self.elements if el.group})
+        return sorted({el.group for el in tuple(self.elements) + tuple(self.branches) if el.group})
 
     def resolve(self, name: str) -> Output:
         """An output from its name.
@@ -215,7 +255,8 @@ class Model:
         n, m = self.n, len(self.inputs)
         if quantity == "force":
             members = [el for el in self.elements if el.group == target]
-            if not members:
+            branches = [(i, br) for i, br in enumerate(self.branches) if br.group == target]
+            if not members and not branches:
                 raise ModelError(f"output {name!r}: element group {target!r} unknown; {nearest(target, self.groups())}")
             sd, sv = np.zeros(n), np.zeros(n)
             td, tv = np.zeros(m), np.zeros(m)
@@ -229,6 +270,12 @@ class Model:
                     j = names.index(el.input)
                     td[j] -= (el.dynamic_stiffness @ e)[axis]
                     tv[j] -= (el.damping @ e)[axis]
+            for i, br in branches:  # f = k (δ − s) along the line, its component on the axis
+                na = br.direction[axis]
+                sd += na * br.stiffness * self._branch_row(i, br)
+                if br.input is not None:
+                    e = self._input_direction(br.input)
+                    td[names.index(br.input)] -= na * br.stiffness * float(np.asarray(br.direction) @ e)
             zn = np.zeros(n)
             return Output(name, "force", sd, sv, zn, td, tv)
         point = self._point(name, target)

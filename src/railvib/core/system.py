@@ -14,6 +14,12 @@ An output is any linear combination::
 
 so displacement, velocity and acceleration of a point (rows in Sd, Sv or Sa) and element forces
 (k and c rows, with input terms where the element touches an input) are all the same object.
+
+Internal states. The last ``n_internal`` entries of q may be first-order states (the stroke of the
+damper in a Maxwell branch): they have no mass and no ``B1`` term, their damping couples only among
+themselves, so their rows read ``Cu u' + Kus qs + Kuu u = B0u w``. Everything else (outputs, inputs,
+``K``) treats them as DOFs; the first-order form below has the state ``[qs, u, v]`` of size
+``n + ns`` (``ns = n − n_internal``), which is ``2n`` when there are none.
 """
 
 from __future__ import annotations
@@ -92,7 +98,8 @@ class StateSpace:
     """First-order form ``x' = A x + B w``, ``y = C x + D w + E w'``.
 
     The state is ``x = [q, v]`` with ``v = q' - M^-1 B1 w``, which removes ``w'`` from the state
-    equation; only outputs that see an input's damper directly keep an ``E w'`` feedthrough.
+    equation; only outputs that see an input's damper directly keep an ``E w'`` feedthrough. With
+    internal states ``q = [qs, u]`` holds them and ``v`` has the second-order DOFs only.
     """
 
     a: np.ndarray
@@ -121,6 +128,10 @@ class LinearSystem:
         The inputs and their stiffness-side and damper-side influence matrices (n x m).
     resolver
         Turns an output name such as ``"acceleration:carbody@12.5"`` into an :class:`Output`.
+    bodies
+        Body names, in DOF order.
+    n_internal
+        How many of the last DOFs are first-order internal states (see the module notes).
     """
 
     dofs: tuple[str, ...]
@@ -134,10 +145,72 @@ class LinearSystem:
     b1: np.ndarray
     resolver: Callable[[LinearSystem, str], Output] | None = field(default=None, repr=False)
     bodies: tuple[str, ...] = ()
+    n_internal: int = 0
+
+    def __post_init__(self) -> None:
+        if self.n_internal != 0 and not 0 < self.n_internal < len(self.dofs):
+            raise ModelError(f"n_internal={self.n_internal}: expected 0 <= n_internal < {len(self.dofs)} DOFs")
 
     @property
     def n(self) -> int:
         return len(self.dofs)
+
+    @property
+    def n_second(self) -> int:
+        """Number of second-order (mass-carrying) DOFs, the first ones."""
+        return self.n - self.n_internal
+
+    @property
+    def n_state(self) -> int:
+        """Size of the first-order state ``[q, v]``: ``2n`` without internal states."""
+        return self.n + self.n_second
+
+    def internal_blocks(self) -> dict[str, np.ndarray]:
+        """``Ms, Cs, Kss, Ksu, Kus, Kuu, Cu, B0s, B0u, B1s`` after checking the internal-state structure."""
+        ns = self.n_second
+        s, u = slice(0, ns), slice(ns, self.n)
+        m, c = self.m, self.c
+        for what, block in (("M", m[u, :]), ("M", m[:, u]), ("C", c[s, u]), ("C", c[u, s]), ("B1", self.b1[u])):
+            if np.any(block):
+                raise ModelError(f"{what}: internal states (the last {self.n_internal} DOFs) must have no "
+                                 f"{'mass' if what == 'M' else 'damping coupling to the DOFs' if what == 'C' else 'input-rate term'}")
+        cu = c[u, u]
+        if np.linalg.matrix_rank(cu) < self.n_internal:
+            raise ModelError("C: the damping of the internal states must be non-singular (every branch needs a damper)")
+        return {"Ms": m[s, s], "Cs": c[s, s], "Kss": self.k[s, s], "Ksu": self.k[s, u], "Kus": self.k[u, s],
+                "Kuu": self.k[u, u], "Cu": cu, "B0s": self.b0[s], "B0u": self.b0[u], "B1s": self.b1[s]}
+
+    def state_matrix(self) -> np.ndarray:
+        """The first-order state matrix ``A`` (``n_state`` square) whose eigenvalues are the system's roots."""
+        return self._first_order()[0]
+
+    def _first_order(self):
+        """``A``, ``B``, ``M⁻¹B1``, the ``v'`` input map, and the rows of ``A`` and ``B`` that give ``u'``."""
+        n = self.n
+        if self.n_internal == 0:
+            minv_k = np.linalg.solve(self.m, self.k)
+            minv_c = np.linalg.solve(self.m, self.c)
+            minv_b1 = np.linalg.solve(self.m, self.b1)
+            minv_b0 = np.linalg.solve(self.m, self.b0)
+            a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
+            b_vel = minv_b0 - minv_c @ minv_b1
+            b = np.vstack([minv_b1, b_vel])
+            return a, b, minv_b1, b_vel, None, None
+        blk = self.internal_blocks()
+        ns = self.n_second
+        minv = np.linalg.solve(blk["Ms"], np.hstack([self.k[:ns], blk["Cs"], blk["B1s"], blk["B0s"]]))
+        minv_k, minv_c = minv[:, :n], minv[:, n:n + ns]
+        minv_b1, minv_b0 = minv[:, n + ns:n + ns + self.b0.shape[1]], minv[:, n + ns + self.b0.shape[1]:]
+        cinv = np.linalg.solve(blk["Cu"], np.hstack([self.k[ns:], blk["B0u"]]))
+        cinv_k, cinv_b0 = cinv[:, :n], cinv[:, n:]
+        a = np.zeros((n + ns, n + ns))
+        a[:ns, n:] = np.eye(ns)
+        a[ns:n, :n] = -cinv_k
+        a[n:, :n] = -minv_k
+        a[n:, n:] = -minv_c
+        b_vel = minv_b0 - minv_c @ minv_b1
+        b = np.vstack([minv_b1, cinv_b0, b_vel])
+        return a, b, minv_b1, b_vel, a[ns:n], cinv_b0
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -189,16 +262,21 @@ class LinearSystem:
 
     def state_space(self, outputs: OutputSet) -> StateSpace:
         """The first-order form (see :class:`StateSpace`) for the given outputs."""
-        n = self.n
-        minv_k = np.linalg.solve(self.m, self.k)
-        minv_c = np.linalg.solve(self.m, self.c)
-        minv_b1 = np.linalg.solve(self.m, self.b1)
-        minv_b0 = np.linalg.solve(self.m, self.b0)
-        a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
-        b_vel = minv_b0 - minv_c @ minv_b1
-        b = np.vstack([minv_b1, b_vel])
-        sa = outputs.sa
-        c_out = np.hstack([outputs.sd - sa @ minv_k, outputs.sv - sa @ minv_c])
-        d = outputs.td + outputs.sv @ minv_b1 + sa @ b_vel
-        e = outputs.tv + sa @ minv_b1
+        a, b, minv_b1, b_vel, a_int, b_int = self._first_order()
+        if self.n_internal == 0:
+            n = self.n
+            sa = outputs.sa
+            c_out = np.hstack([outputs.sd + sa @ a[n:, :n], outputs.sv + sa @ a[n:, n:]])
+            d = outputs.td + outputs.sv @ minv_b1 + sa @ b_vel
+            e = outputs.tv + sa @ minv_b1
+            return StateSpace(a, b, c_out, d, e, self.input_names, outputs.names)
+        n, ns = self.n, self.n_second
+        if np.any(outputs.sa[:, ns:]):
+            raise ModelError("outputs: the second derivative of an internal state is not an output")
+        sv_s, sv_u, sa_s = outputs.sv[:, :ns], outputs.sv[:, ns:], outputs.sa[:, :ns]
+        c_out = np.hstack([outputs.sd, np.zeros((len(outputs.names), ns))])
+        c_out[:, n:] += sv_s
+        c_out += sv_u @ a_int + sa_s @ a[n:]
+        d = outputs.td + sv_s @ minv_b1 + sv_u @ b_int + sa_s @ b_vel
+        e = outputs.tv + sa_s @ minv_b1
         return StateSpace(a, b, c_out, d, e, self.input_names, outputs.names)
