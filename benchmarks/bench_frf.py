@@ -18,9 +18,9 @@ import numpy as np
 import scipy.signal
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _models import model_from_args  # noqa: E402
+from _models import model_from_args
 
-from railvib.analysis.frequency_response import _state_space, frequency_response  # noqa: E402
+from railvib.analysis.frequency_response import _state_space, frequency_response
 
 
 def best_of(fn, repeat: int) -> tuple[float, object]:

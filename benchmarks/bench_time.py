@@ -18,10 +18,10 @@ import numpy as np
 import scipy.signal
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _models import model_from_args  # noqa: E402
+from _models import model_from_args
 
-from railvib.analysis.frequency_response import _state_space  # noqa: E402
-from railvib.analysis.time_response import time_response  # noqa: E402
+from railvib.analysis.frequency_response import _state_space
+from railvib.analysis.time_response import time_response
 
 
 def best_of(fn, repeat: int) -> tuple[float, object]:

@@ -57,7 +57,6 @@ def test_impact_study_findings_follow_data(tmp_path):
     ds = res.data["impact"]
     peak = ds["carbody_peak"].values if "carbody_peak" in ds else None
     assert peak is not None and np.all(np.isfinite(peak))
-    k = ds["mount_stiffness"].values
     # the paper's first impact finding: carbody response least for the softest mounts
     first = res.findings[0]
     assert first.holds == bool(np.argmin(peak) == 0)

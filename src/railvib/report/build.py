@@ -73,13 +73,14 @@ def render_html(title: str, sections: Sequence[Section], figure_files: dict[str,
                 data_files: dict[str, list[str]]) -> str:
     """The ``index.html`` text: warnings first, then each section with its figures and data files."""
     warnings = [w for s in sections for w in s.warnings]
-    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     from railvib import __version__
 
-    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
-             f"<style>{_STYLE}</style></head><body><h1>{html.escape(title)}</h1>",
-             f"<p>railvib {html.escape(__version__)}, {stamp}. Every number below is computed by railvib from the "
-             "vehicle file; data files are NetCDF (complex values as <code>__real</code>/<code>__imag</code>).</p>",
+    head = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+            f"<style>{_STYLE}</style></head><body><h1>{html.escape(title)}</h1>")
+    intro = (f"<p>railvib {html.escape(__version__)}, {stamp}. Every number below is computed by railvib from the "
+             "vehicle file; data files are NetCDF (complex values as <code>__real</code>/<code>__imag</code>).</p>")
+    parts = [head, intro,
              "<nav><ul>" + "".join(f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections)
              + "</ul></nav>"]
     if warnings:

@@ -17,6 +17,7 @@ import xarray as xr
 
 from railvib.analysis.modes import Modes, modal_analysis
 from railvib.analysis.static import static_deflections
+from railvib.errors import ModelError
 from railvib.evaluation.isolation import two_stage_frequencies
 from railvib.evaluation.vehicle_response import (
     mount_positions,
@@ -25,7 +26,6 @@ from railvib.evaluation.vehicle_response import (
     unbalance_response,
     vehicle_frf,
 )
-from railvib.errors import ModelError
 from railvib.excitation.signals import HalfSinePulses
 from railvib.models.vertical import vertical_model, vertical_system
 from railvib.report.section import Section, html_table
