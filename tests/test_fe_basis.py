@@ -77,7 +77,7 @@ def test_bad_input():
     with pytest.raises(SpecError, match="cg_xyz"):
         modal_basis(data, (1.0, 2.0))
     with pytest.raises(SpecError, match="damping_ratio"):
-        modal_basis(data, (0, 0, 0), damping_ratio=1.5)
+        modal_basis(data, (0, 0, 0), damping_ratio=-0.5)
     twice = ModalData(data.frequencies_hz, data.labels, [1, 2], [[0, 0, 0], [0, 1, 0]], data.shapes[:2])
     with pytest.raises(SpecError, match="distinct x"):
         modal_basis(twice, (0, 0, 0), interpolate="x")

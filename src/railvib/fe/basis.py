@@ -43,8 +43,8 @@ def _damping(data: ModalData, damping_ratio) -> np.ndarray:
     if damping_ratio is None:
         return np.array(data.damping_ratio) if data.damping_ratio is not None else np.full(data.n_modes, 0.02)
     zeta = np.broadcast_to(np.asarray(damping_ratio, dtype=float), (data.n_modes,)).copy()
-    if not np.all(np.isfinite(zeta)) or np.any(zeta < 0) or np.any(zeta >= 1):
-        raise SpecError(f"modal basis: damping_ratio={damping_ratio} must be in [0, 1) (one or {data.n_modes})")
+    if not np.all(np.isfinite(zeta)) or np.any(zeta < 0) :
+        raise SpecError(f"modal basis: damping_ratio={damping_ratio} must be finite and >= 0 (one or {data.n_modes} values)")
     return zeta
 
 

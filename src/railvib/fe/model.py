@@ -127,7 +127,12 @@ def free_free_modes(model: FEModel, n_modes: int, shift_hz: float = 1.0) -> Full
     sigma = -(2 * np.pi * shift_hz) ** 2
     op = spla.splu(sp.csc_matrix(model.stiffness - sigma * model.mass))
     opinv = spla.LinearOperator(op.shape, matvec=op.solve, dtype=float)
-    lam, vec = spla.eigsh(model.stiffness, k=k, M=model.mass, sigma=sigma, which="LM", OPinv=opinv)
+    try:
+        lam, vec = spla.eigsh(model.stiffness, k=k, M=model.mass, sigma=sigma, which="LM", OPinv=opinv)
+    except spla.ArpackNoConvergence as exc:
+        raise AnalysisError(f"free-free modes: the eigen solver did not converge for n_modes={n_modes}, "
+                            f"shift_hz={shift_hz:g} ({exc}); expected a shift near the lowest elastic "
+                            "frequency (check the model's units)") from None
     order = np.argsort(lam)
     lam, vec = lam[order], vec[:, order]
     vec = vec / np.sqrt(np.einsum("in,in->n", vec, model.mass @ vec))  # modal mass 1 kg

@@ -103,6 +103,11 @@ class CarbodyShellSpec:
             value = getattr(self, key)
             if not (np.isfinite(value) and value > 0):
                 raise SpecError(f"carbody shell: {key}={value} must be > 0")
+        smallest = min(self.length, self.width, self.height)
+        if self.element_size > smallest / 2:
+            raise SpecError(f"carbody shell: element_size={self.element_size:g} m is too large for the body "
+                            f"({self.length:g} x {self.width:g} x {self.height:g} m), expected <= {smallest / 2:g} m "
+                            "(two elements across the smallest side)")
         for op in self.openings:
             if op.x_start < 0 or op.x_end > self.length or op.z_bottom < 0 or op.z_top > self.height:
                 raise SpecError(f"carbody shell: opening x {op.x_start}..{op.x_end}, z {op.z_bottom}.."

@@ -45,11 +45,20 @@ def _beam_shape(r: np.ndarray, length: float, n_modes: int) -> np.ndarray:
 
 
 def carbody_modes(spec: VehicleSpec) -> ModalBasis | None:
-    """The analytic free–free bending modes of the carbody, or None when ``flexible_modes = 0``."""
+    """The carbody's free–free modes, or None when ``flexible_modes = 0``.
+
+    ``carbody.modes = "analytic"`` (the default): the uniform beam's bending modes. Any other source (an FE
+    beam, a shell carbody, a modal file) goes through :func:`railvib.fe.vehicle_modes.vertical_modal_basis`:
+    the vertical translation of its modes along the floor centreline.
+    """
     cb = spec.carbody
     n = cb.flexible_modes
     if n == 0:
         return None
+    if cb.modes != "analytic":
+        from railvib.fe.vehicle_modes import vertical_modal_basis
+
+        return vertical_modal_basis(cb)
     freq = beam.natural_frequencies(cb.mass, cb.length, cb.bending_stiffness, n)
     if cb.structural_damping is not None:
         zeta = beam.kelvin_voigt_damping_ratios(cb.mass, cb.length, cb.bending_stiffness, cb.structural_damping, n)

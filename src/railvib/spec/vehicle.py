@@ -18,9 +18,28 @@ from railvib.spec.schema import key
 MAX_FLEXIBLE_MODES = 50
 
 
+MODE_SOURCES = ("analytic", "fe-beam", "shell", "carbody:PATH", "file:PATH")
+MODAL_FILE_SUFFIXES = (".npz", ".h5", ".hdf5", ".uff", ".unv", ".op4")
+
+
+def mode_source(text: str, path: str = "carbody.modes") -> tuple[str, str | None]:
+    """``(kind, file path or None)`` of a ``carbody.modes`` value; SpecError naming ``path`` if malformed."""
+    if text in ("analytic", "fe-beam", "shell"):
+        return text, None
+    for kind in ("carbody", "file"):
+        rest = text[len(kind) + 1:].strip() if text.startswith(f"{kind}:") else ""
+        if rest:
+            suffix = rest[rest.rfind("."):].lower() if "." in rest else ""
+            if kind == "file" and suffix not in MODAL_FILE_SUFFIXES:
+                raise SpecError(f"{path}={text!r}: file suffix {suffix!r} unknown, expected one of "
+                                f"{', '.join(MODAL_FILE_SUFFIXES)}")
+            return kind, rest
+    raise SpecError(f"{path}={text!r}: expected one of {', '.join(repr(k) for k in MODE_SOURCES)}")
+
+
 @dataclass(frozen=True)
 class CarbodySpec:
-    """The carbody: a uniform free–free Euler–Bernoulli beam with rigid bounce and pitch."""
+    """The carbody: rigid bounce and pitch plus free–free modes (the uniform beam, or FE, see ``modes``)."""
 
     mass: float = key(unit="kg", check="positive", doc="carbody mass m_c")
     pitch_inertia: float = key(unit="kg m^2", check="positive", doc="rigid pitch inertia I_c about the centre")
@@ -34,6 +53,18 @@ class CarbodySpec:
         default=None, unit="N m^2 s", check="nonnegative",
         doc="Kelvin–Voigt term mu*I of the paper's Eq. 1; gives zeta_n = mu*I*beta_n^4/(2 rho A omega_n)",
     )
+    modes: str = key(
+        default="analytic",
+        doc="source of the flexible modes: 'analytic' (the uniform beam), 'fe-beam' (a uniform FE beam of these "
+        "keys), 'shell' (the built-in shell carbody), 'carbody:PATH' (a carbody TOML file, docs/carbody-file.md) "
+        "or 'file:PATH' (modal data .npz/.h5/.uff/.unv/.op4); FE modes enter by their vertical motion along the "
+        "floor centreline, the rigid bounce and pitch stay these keys'",
+    )
+    fe_elements: int = key(default=50, doc="number of elements of the FE beam (modes = 'fe-beam')")
+    shear_stiffness: float | None = key(
+        default=None, unit="N", check="positive",
+        doc="shear stiffness kappa*G*A of a Timoshenko FE beam (modes = 'fe-beam'; none: Euler–Bernoulli)",
+    )
 
     def validate(self, path: str) -> None:
         p = f"{path}." if path else ""
@@ -41,6 +72,13 @@ class CarbodySpec:
             raise SpecError(
                 f"{p}flexible_modes={self.flexible_modes}: expected an integer from 0 to {MAX_FLEXIBLE_MODES}"
             )
+        if not 2 <= self.fe_elements <= 2000:
+            raise SpecError(f"{p}fe_elements={self.fe_elements}: expected an integer from 2 to 2000")
+        if self.modes != "analytic":
+            mode_source(self.modes, f"{p}modes")  # the form only; files are read when the model is built
+        if self.shear_stiffness is not None and self.modes != "fe-beam":
+            raise SpecError(f"{p}shear_stiffness={self.shear_stiffness:g} N: only used with modes = 'fe-beam', "
+                            f"not modes = {self.modes!r}")
         if self.modal_damping_ratio is not None and self.structural_damping is not None:
             raise SpecError(
                 f"{p}structural_damping={self.structural_damping:g}: give either modal_damping_ratio "
