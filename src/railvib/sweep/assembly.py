@@ -59,7 +59,13 @@ def bundle(spec: VehicleSpec, needs: Needs) -> tuple[Structure, dict[str, np.nda
     model = vertical_model(spec)
     system = model.assemble()
     cols = [system.input_index(name) for name in needs.inputs]
-    out = system.output_set(list(needs.outputs))
+    if needs.outputs:
+        out = system.output_set(list(needs.outputs))
+    else:  # metrics that read no output (modes, static deflection)
+        from railvib.core.system import OutputSet
+
+        zn, zm = np.zeros((0, system.n)), np.zeros((0, len(system.inputs)))
+        out = OutputSet((), (), zn, zn, zn, zm, zm)
     rows, static_rows = [], {}
     for unit in needs.static_units:
         stages = []

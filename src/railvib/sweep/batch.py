@@ -27,6 +27,7 @@ from railvib.sweep.assembly import Structure
 
 RIGID_TOL_HZ = 1e-6
 _BLOCK = 2_000_000  # elements of the (points, frequencies, modes) intermediates per block
+_CACHE = 16_384  # elements of the modal-sum intermediates per inner block (fits in L2)
 _N_CHECK = 6
 
 
@@ -105,7 +106,7 @@ class StackedSystem:
         dof = np.argmax(masked, axis=1)
         freq = np.where(keep, wn / (2 * np.pi), np.inf)
         order = np.argsort(freq, axis=-1, kind="stable")
-        take = lambda arr: np.take_along_axis(arr, order, axis=-1)  # noqa: E731
+        take = lambda arr: np.take_along_axis(arr, order, axis=-1)
         f = take(freq)
         return np.where(np.isfinite(f), f, np.nan), take(body), take(dof)
 
@@ -126,24 +127,37 @@ class StackedSystem:
         return coef_a, coef_b, np.abs(lam_s) ** 2, -2.0 * lam_s.real, d[:, o, i], e[:, o, i]
 
     def frf_modal(self, o: int, i: int, omega: np.ndarray, points: slice = slice(None)) -> np.ndarray:
-        """H (B', nf) of output ``o`` to input ``i`` by the modal pair sum."""
+        """H (B', nf) of output ``o`` to input ``i`` by the modal pair sum.
+
+        A pair adds ``(β + iωα) / (c − ω² + iωd)``; with ``g = 1/|den|²`` that is
+        ``Re = Σ (β·den_r + ωα·den_i) g``, ``Im = Σ (ωα·den_r − β·den_i) g``. The (points, frequencies,
+        pairs) intermediates are worked in blocks of ``_CACHE`` elements so they stay in cache.
+        """
         ca, cb, cc, cd, d, e = (t[points] for t in self._pair_terms(o, i))
         bsz, kk = ca.shape
-        h = np.empty((bsz, omega.size), complex)
-        step = max(1, _BLOCK // max(1, omega.size * kk))
-        for s0 in range(0, bsz, step):
-            sl = slice(s0, s0 + step)
-            for f0 in range(0, omega.size, max(1, _BLOCK // kk)):
-                w = omega[f0:f0 + max(1, _BLOCK // kk)]
-                wc = w[None, :, None]
-                den_r = cc[sl, None, :] - wc * wc
-                den_i = wc * cd[sl, None, :]
-                inv = 1.0 / (den_r * den_r + den_i * den_i)
-                g1, g4 = den_r * inv, den_i * inv
-                a_, b_ = ca[sl, :, None], cb[sl, :, None]
-                hr = (g1 @ a_ + wc * (g4 @ b_))[..., 0]
-                hi = (w[None, :] * (g1 @ b_)[..., 0]) - (g4 @ a_)[..., 0]
-                h[sl, f0:f0 + w.size] = hr + 1j * hi + d[sl, None] + 1j * w[None, :] * e[sl, None]
+        nf = omega.size
+        h = np.empty((bsz, nf), complex)
+        fstep = max(1, min(nf, _CACHE // max(1, kk)))
+        pstep = max(1, _CACHE // max(1, fstep * kk))
+        coef = np.stack([ca, cb], axis=-1)  # (B, K, 2): β, α
+        w2 = omega * omega
+        for p0 in range(0, bsz, pstep):
+            sl = slice(p0, min(bsz, p0 + pstep))
+            c_s, d_s, k_s = cc[sl, None, :], cd[sl, None, :], coef[sl]
+            for f0 in range(0, nf, fstep):
+                w = omega[f0:f0 + fstep]
+                den_r = c_s - w2[f0:f0 + fstep, None]
+                den_i = d_s * w[:, None]
+                g = den_r * den_r
+                g += den_i * den_i
+                np.reciprocal(g, out=g)
+                den_r *= g
+                den_i *= g
+                pr = den_r @ k_s  # (b, f, 2): Σβ g den_r, Σα g den_r
+                pi = den_i @ k_s
+                hs = h[sl, f0:f0 + w.size]
+                hs.real = pr[..., 0] + w * pi[..., 1] + d[sl, None].real
+                hs.imag = w * (pr[..., 1] + e[sl, None].real) - pi[..., 0] + d[sl, None].imag
         return h
 
     def frf_direct(self, o: int, i: int, omega: np.ndarray, points: slice | np.ndarray = slice(None)) -> np.ndarray:

@@ -278,7 +278,7 @@ class ImpactPeak(Metric):
         return t, ex.values(t), ex.derivative(t)
 
     def evaluate(self, stack, ctx):
-        t, w, wd = self.signal()
+        _t, w, wd = self.signal()
         return stack.pulse_peak(ctx.out(self.output), ctx.inp(f"force:{self.unit}"), w, wd, self.dt), None
 
 

@@ -1,0 +1,44 @@
+"""``railvib sweep STUDY.toml -o OUT [--workers N | --scheduler tcp://HOST:PORT] [--resume]``."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="run a parameter sweep study (TOML) and save the result",
+                       description="Evaluate the metrics of a sweep study at every design point; the result "
+                       "(one dimension per varied key, one variable per metric) goes to NetCDF (.nc) or Zarr (.zarr).")
+    p.add_argument("study", metavar="STUDY", help="study TOML file")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="result file: .nc (NetCDF) or .zarr")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="connect to a Dask scheduler, e.g. tcp://HOST:8786")
+    p.add_argument("--resume", action="store_true", help="finish an interrupted sweep (computes only missing chunks)")
+    p.add_argument("--chunk-size", type=int, metavar="POINTS", help="design points per chunk (and per Dask task)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (it is shown only on a terminal)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    from pathlib import Path
+
+    from railvib.errors import SpecError
+    from railvib.sweep import load_study, run_sweep
+
+    out = Path(args.output)
+    if out.suffix not in (".nc", ".zarr"):
+        raise SpecError(f"-o {args.output!r}: expected a .nc (NetCDF) or .zarr file name")
+    if args.workers is not None and args.workers < 1:
+        raise SpecError(f"--workers {args.workers}: expected an integer >= 1")
+    study = load_study(args.study)
+    ds = run_sweep(study, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                   chunk_size=args.chunk_size, progress=False if args.no_progress else None)
+    summary = {"output": str(out), "points": int(study.size), "invalid_points": int(ds.attrs["invalid_points"]),
+               "dims": {d: int(n) for d, n in ds.sizes.items()}, "metrics": [m.name for m in study.metrics]}
+    if args.json:
+        from railvib.cli.common import print_json
+
+        print_json(summary)
+    else:
+        print(f"{summary['points']} design points ({summary['invalid_points']} invalid) -> {out}")
+    return 0

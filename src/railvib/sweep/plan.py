@@ -1,0 +1,207 @@
+"""Evaluating a study: the plan made once, and the evaluation of one chunk of design points.
+
+:func:`make_plan` checks the metrics against the base vehicle (an unknown mode, input or output is a
+one-line error before anything runs), finds which varied keys enter the matrices affinely
+(:func:`railvib.sweep.assembly.classify_keys`) and checks every value of those keys once. A chunk
+(:func:`evaluate_chunk`, a pure function of the plan and a flat index range, so it can run on any
+worker) groups its points by the values of the other keys, assembles the full model once per group,
+and evaluates the group's points as stacked systems in batches of ``study.batch_size``.
+
+A point whose values make the vehicle invalid is marked invalid with the validation message and its
+metrics are NaN; a batch that fails numerically is redone point by point so only the bad points are
+lost. Results per point never depend on how points are grouped into chunks or batches.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+from railvib.errors import RailvibError
+from railvib.spec import with_values
+from railvib.sweep.assembly import AffineModel, Needs, affine_model, classify_keys
+from railvib.sweep.batch import StackedSystem
+from railvib.sweep.study import Study
+
+_CACHE_GROUPS = 32  # affine models kept per process (one per combination of non-affine values)
+_models: OrderedDict = OrderedDict()
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A study ready to evaluate: what the metrics need, which keys are affine, which values are bad.
+
+    Attributes
+    ----------
+    study
+        The study.
+    needs
+        Outputs, inputs and units the metrics read.
+    affine
+        Per key: True when it enters M, C, K, B, S and the gravity load affinely.
+    probes
+        Per key: the value whose assembly gave its slope.
+    bad_values
+        Per key: ``{value: reason}`` for the values of an affine key that make the vehicle invalid.
+    units
+        Per metric name: the unit of its values.
+    digest
+        Identifies the study (its source text), for caches and store checks.
+    """
+
+    study: Study
+    needs: Needs
+    affine: tuple[bool, ...]
+    probes: tuple[float, ...]
+    bad_values: tuple[dict, ...]
+    units: dict
+    digest: str
+
+
+def study_digest(study: Study) -> str:
+    return hashlib.sha256(study.source.encode()).hexdigest()[:16]
+
+
+def make_plan(study: Study) -> Plan:
+    """Check the metrics on the base vehicle and classify the keys (see module notes)."""
+    from railvib.analysis.modes import modal_analysis
+    from railvib.models.vertical import vertical_system
+
+    spec = study.vehicle
+    system = vertical_system(spec)
+    modes = modal_analysis(system)
+    for metric in study.metrics:
+        metric.check(spec, system, modes)  # one-line error naming the unknown mode, input or output
+    needs = Needs(
+        outputs=tuple(dict.fromkeys(o for m in study.metrics for o in m.outputs())),
+        inputs=tuple(dict.fromkeys(i for m in study.metrics for i in m.inputs())),
+        static_units=tuple(dict.fromkeys(u for m in study.metrics for u in m.static_units())),
+    )
+    affine, probes = classify_keys(spec, study.keys, study.values, needs)
+    bad: list[dict] = []
+    for key, vals, is_affine in zip(study.keys, study.values, affine):
+        reasons = {}
+        if is_affine:  # field checks of an affine key (a mass, a stiffness) do not involve other keys
+            for v in np.unique(vals):
+                try:
+                    with_values(spec, {key: float(v)})
+                except RailvibError as exc:
+                    reasons[float(v)] = exc.message
+        bad.append(reasons)
+    units = {m.name: m.units(system) for m in study.metrics}
+    return Plan(study, needs, tuple(affine), tuple(float(p) for p in probes), tuple(bad), units,
+                study_digest(study))
+
+
+class _Context:
+    """Index lookups for the metrics, and the count of points recomputed by direct solves."""
+
+    def __init__(self, needs: Needs):
+        self._out = {n: j for j, n in enumerate(needs.outputs)}
+        self._inp = {n: j for j, n in enumerate(needs.inputs)}
+        self.fallbacks = 0
+
+    def out(self, name: str) -> int:
+        return self._out[name]
+
+    def inp(self, name: str) -> int:
+        return self._inp[name]
+
+    def note_fallbacks(self, count: int) -> None:
+        self.fallbacks += int(count)
+
+
+def _group_model(plan: Plan, fixed: dict) -> AffineModel:
+    """The affine model of the group of points that share the values ``fixed`` of the non-affine keys."""
+    key = (plan.digest, tuple(sorted(fixed.items())))
+    if key in _models:
+        _models.move_to_end(key)
+        return _models[key]
+    spec = with_values(plan.study.vehicle, fixed) if fixed else plan.study.vehicle
+    keys = [k for k, a in zip(plan.study.keys, plan.affine) if a]
+    probes = [p for p, a in zip(plan.probes, plan.affine) if a]
+    model = affine_model(spec, keys, probes, plan.needs)
+    _models[key] = model
+    while len(_models) > _CACHE_GROUPS:
+        _models.popitem(last=False)
+    return model
+
+
+def _evaluate_batch(plan: Plan, model: AffineModel, values: np.ndarray, ctx: _Context):
+    """Metric values (metrics, B) and per-point notes for the affine values ``values`` (B, n_affine)."""
+    stack = StackedSystem(model.structure, model.at(values))
+    out = np.empty((len(plan.study.metrics), len(values)))
+    notes = [[] for _ in range(len(values))]
+    with np.errstate(all="ignore"):
+        for j, metric in enumerate(plan.study.metrics):
+            try:
+                vals, reasons = metric.evaluate(stack, ctx)
+            except RailvibError as exc:  # the metric does not exist at these points (a mode gone)
+                vals, reasons = np.nan, [f"{metric.name}: {exc.message}"] * len(values)
+            out[j] = vals
+            for p, r in enumerate(reasons or ()):
+                if r:
+                    notes[p].append(r)
+    return out, notes
+
+
+def evaluate_chunk(plan: Plan, start: int, stop: int) -> dict:
+    """Evaluate the design points ``start:stop`` (flat C order) of the plan's study.
+
+    Returns
+    -------
+    dict
+        ``start``, ``stop``, ``values`` (metrics, count), ``valid`` (count,) bool, ``reason`` (count,)
+        strings (empty where nothing happened) and ``fallbacks`` (points recomputed by direct solves).
+    """
+    study = plan.study
+    pts = study.points(start, stop)
+    count = len(pts)
+    values = np.full((len(study.metrics), count), np.nan)
+    valid = np.ones(count, bool)
+    reason = [""] * count
+    ctx = _Context(plan.needs)
+    aff = np.array(plan.affine, bool)
+    for col in np.flatnonzero(aff):  # values of affine keys that make the vehicle invalid
+        for v, why in plan.bad_values[col].items():
+            for p in np.flatnonzero(pts[:, col] == v):
+                valid[p], reason[p] = False, reason[p] or why
+    other = pts[:, ~aff]
+    groups, inverse = np.unique(other, axis=0, return_inverse=True) if other.shape[1] else (np.zeros((1, 0)), np.zeros(count, int))
+    inverse = np.asarray(inverse).reshape(-1)
+    other_keys = [k for k, a in zip(study.keys, plan.affine) if not a]
+    for g, row in enumerate(groups):
+        members = np.flatnonzero((inverse == g) & valid)
+        if not members.size:
+            continue
+        fixed = {k: float(v) for k, v in zip(other_keys, row)}
+        try:
+            model = _group_model(plan, fixed)
+        except RailvibError as exc:
+            for p in members:
+                valid[p], reason[p] = False, exc.message
+            continue
+        for b0 in range(0, members.size, study.batch_size):
+            idx = members[b0:b0 + study.batch_size]
+            _fill(plan, model, pts[idx][:, aff], idx, values, reason, valid, ctx)
+    return {"start": start, "stop": start + count, "values": values, "valid": valid,
+            "reason": np.array(reason, dtype=str), "fallbacks": ctx.fallbacks}
+
+
+def _fill(plan, model, aff_values, idx, values, reason, valid, ctx) -> None:
+    try:
+        out, notes = _evaluate_batch(plan, model, aff_values, ctx)
+    except (np.linalg.LinAlgError, ValueError):
+        if len(idx) == 1:
+            valid[idx[0]], reason[idx[0]] = False, "the system could not be analysed (singular or not positive definite)"
+            return
+        for j in range(len(idx)):  # isolate the points that fail
+            _fill(plan, model, aff_values[j:j + 1], idx[j:j + 1], values, reason, valid, ctx)
+        return
+    values[:, idx] = out
+    for p, note in zip(idx, notes):
+        if note:
+            reason[p] = "; ".join(note)

@@ -1,0 +1,155 @@
+"""Running a sweep: in this process, on a local Dask cluster, or on an existing Dask scheduler.
+
+The work is split into chunks of consecutive design points (:func:`railvib.sweep.store.chunk_ranges`);
+each chunk is one call of :func:`railvib.sweep.plan.evaluate_chunk`, a pure function, so a chunk gives
+the same numbers wherever it runs. On Dask each chunk is one task; a task whose worker dies is run
+again by the scheduler (and ``retries`` covers exceptions), and results come back to this process,
+which writes the store. Dask is imported only when a cluster is asked for.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from railvib.errors import AnalysisError
+from railvib.sweep.plan import Plan, evaluate_chunk, make_plan
+from railvib.sweep.progress import Progress
+from railvib.sweep.store import ChunkStore, chunk_ranges, result_dataset
+from railvib.sweep.study import Study
+
+#: Seconds to wait for a scheduler before giving up.
+CONNECT_TIMEOUT_S = 4.0
+#: Tries of a chunk task that raised (a lost worker is handled by the scheduler itself).
+TASK_RETRIES = 3
+
+
+def default_chunk_size(study: Study) -> int:
+    """Points per chunk (and per Dask task): several batches, but at least 8 chunks when that allows."""
+    per = -(-study.size // 8)
+    return int(max(study.batch_size, min(8 * study.batch_size, per)))
+
+
+def _dask_client(workers: int | None, scheduler: str | None):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise AnalysisError("--workers and --scheduler need Dask: pip install 'railvib[dask]'") from None
+    if scheduler is not None:
+        if "://" not in scheduler:
+            raise AnalysisError(f"--scheduler {scheduler!r}: expected an address like tcp://HOST:PORT")
+        try:
+            return Client(scheduler, timeout=CONNECT_TIMEOUT_S), None
+        except (OSError, TimeoutError) as exc:
+            raise AnalysisError(f"--scheduler {scheduler!r}: cannot reach the scheduler within "
+                                f"{CONNECT_TIMEOUT_S:g} s ({type(exc).__name__})") from None
+    if workers is None or workers < 1:
+        raise AnalysisError(f"--workers {workers!r}: expected an integer >= 1")
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _in_process(plan: Plan, todo: list[tuple[int, int]]):
+    for start, stop in todo:
+        yield evaluate_chunk(plan, start, stop)
+
+
+def _on_dask(client, plan: Plan, todo: list[tuple[int, int]]):
+    from distributed import as_completed
+
+    futures = [client.submit(evaluate_chunk, plan, start, stop, key=f"railvib-sweep-{plan.digest}-{start}-{stop}",
+                             retries=TASK_RETRIES, pure=False) for start, stop in todo]
+    for fut, result in as_completed(futures, with_results=True):
+        fut.release()
+        yield result
+
+
+def run_sweep(study: Study, out: str | Path | None = None, *, workers: int | None = None,
+              scheduler: str | None = None, client=None, resume: bool = False, chunk_size: int | None = None,
+              progress: bool | None = None, on_chunk: Callable[[dict], None] | None = None) -> xr.Dataset:
+    """Evaluate every design point of ``study``.
+
+    Parameters
+    ----------
+    study
+        The study (see :func:`railvib.sweep.load_study`).
+    out
+        The result file (``.nc`` NetCDF, ``.zarr`` Zarr), written whole at the end; chunks go to
+        ``OUT.partial`` while it runs. ``None``: keep the result in memory only.
+    workers, scheduler, client
+        Run on a local cluster of ``workers`` processes, on the Dask scheduler at ``scheduler``
+        (``tcp://HOST:PORT``), or on an existing ``distributed.Client``; none of them: in this process.
+    resume
+        Finish the interrupted sweep stored at ``OUT.partial`` (only the missing chunks are computed).
+    chunk_size
+        Points per chunk (default :func:`default_chunk_size`).
+    progress
+        Draw a progress bar on stderr: None (default) when stderr is a terminal.
+    on_chunk
+        Called with each chunk result as it arrives (tests use it to interrupt a run).
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per metric, dims one per key (product) or ``point`` (zip); ``valid``, ``reason``.
+    """
+    if sum(x is not None for x in (workers, scheduler, client)) > 1:
+        raise AnalysisError("give one of workers, scheduler or client")
+    if resume and out is None:
+        raise AnalysisError("resume needs the output file of the interrupted sweep")
+    chunk = int(chunk_size or default_chunk_size(study))
+    if chunk < 1:
+        raise AnalysisError(f"chunk_size={chunk_size!r}: expected an integer >= 1")
+    plan = make_plan(study)
+    ranges = chunk_ranges(study.size, chunk)
+    store = ChunkStore(out, plan, chunk) if out is not None else None
+    done = store.open(resume) if store is not None else set()
+    todo = [r for r in ranges if r not in done]
+    memory: dict[tuple[int, int], dict] = {}
+    bar = Progress(study.size, enabled=progress)
+    bar.update(sum(b - a for a, b in done))
+    own_client = own_cluster = None
+    try:
+        if workers is not None or scheduler is not None:
+            own_client, own_cluster = _dask_client(workers, scheduler)
+            client = own_client
+        results = _in_process(plan, todo) if client is None else _on_dask(client, plan, todo)
+        for res in results:
+            if store is not None:
+                store.write(res)
+            else:
+                memory[(res["start"], res["stop"])] = res
+            bar.update(res["stop"] - res["start"])
+            if on_chunk is not None:
+                on_chunk(res)
+    finally:
+        bar.close()
+        if own_client is not None:
+            own_client.close()
+        if own_cluster is not None:
+            own_cluster.close()
+    if store is None:
+        return _from_memory(plan, memory, ranges)
+    ds = store.assemble()
+    store.finish(ds)
+    return ds
+
+
+def _from_memory(plan: Plan, memory: dict, ranges: list[tuple[int, int]]) -> xr.Dataset:
+    res = [memory[r] for r in ranges]
+    values = np.concatenate([r["values"] for r in res], axis=1)
+    valid = np.concatenate([r["valid"] for r in res])
+    reason = np.concatenate([r["reason"].astype(object) for r in res])
+    return result_dataset(plan, values, valid, reason, sum(r["fallbacks"] for r in res))
+
+
+def sweep(study: Study, **kwargs) -> xr.Dataset:
+    """Shortcut for :func:`run_sweep` in memory (no output file)."""
+    return run_sweep(study, None, **kwargs)
+
+
+__all__ = ["CONNECT_TIMEOUT_S", "default_chunk_size", "make_plan", "run_sweep", "sweep"]
