@@ -1,0 +1,112 @@
+"""The report's ride section: comfort at the design speed along the carbody and against speed,
+with and without the carbody's flexible modes (the seed paper's point: carbody flexibility and the
+equipment suspension matter for comfort)."""
+
+from __future__ import annotations
+
+import html
+
+import numpy as np
+
+from railvib.report.section import Section, html_table
+from railvib.spec.vehicle import VehicleSpec
+
+TRACK = "german-low"
+SEED = 1
+TIME_CHECK_S = 40.0
+
+
+def _key_positions(spec: VehicleSpec) -> list[str]:
+    half, lb = spec.carbody.length / 2, spec.bogies.centre_half_distance
+    return [f"carbody@{half - lb:.6g}", f"carbody@{half:.6g}", f"carbody@{half + lb:.6g}"]
+
+
+def section(spec: VehicleSpec) -> Section:
+    """Ride indices (r.m.s., Wb r.m.s., Sperling; EN 12299 vertical-only values) of ``spec``."""
+    from railvib.ride.sweeps import along_carbody, ride_against_speed, with_and_without_flexible_modes
+    from railvib.ride.vehicle import ride
+
+    v = float(spec.design_speed)
+    x = np.linspace(0.0, spec.carbody.length, 21)
+    along = with_and_without_flexible_modes(along_carbody, spec, TRACK, v, x)
+    speeds = np.arange(100.0, max(350.0, v) + 1e-9, 25.0)
+    if not np.any(np.isclose(speeds, v)):
+        speeds = np.sort(np.append(speeds, v))
+    positions = _key_positions(spec)
+    against = with_and_without_flexible_modes(ride_against_speed, spec, TRACK, speeds, positions)
+    centre = positions[1]
+    freq = ride(spec, TRACK, v, positions)
+    timed = ride(spec, TRACK, v, positions, method="time", seed=SEED, duration=TIME_CHECK_S)
+
+    lo, hi = freq.band_hz
+    variants = [str(c) for c in along["carbody"].values]
+    paragraphs = [
+        (f"<p>Vertical ride on the {html.escape(TRACK)} spectrum (vertical profile, wavelengths 1–120 m) at the "
+        f"design speed {v:g} km/h: band {lo:.3g}–{hi:.3g} Hz. The four wheelsets see the same profile delayed "
+        "by their spacing (full cross-spectra, S<sub>ij</sub> = S e<sup>−iω(τ<sub>i</sub>−τ<sub>j</sub>)</sup>). "
+        "Indices: r.m.s. over the band, Wb-weighted r.m.s. (ISO 2631-4 / EN 12299:2009, EN ISO 8041:2005 "
+        "weighting) with the ISO 2631-1 comfort reaction, and Sperling Wz (UIC continuous weighting, "
+        "0.5–30 Hz) with the Sperling scale and the GB/T 5599 grade. 'rigid' is the same vehicle with "
+        "<code>carbody.flexible_modes = 0</code>.</p>"),
+    ]
+    rows = []
+    for i, xv in enumerate(x[::2]):
+        row: list[object] = [f"{xv:.4g}"]
+        for c in variants:
+            part = along.sel(carbody=c).isel(x=2 * i)
+            row += [float(part["rms_wb"]), float(part["sperling"])]
+        rows.append(row)
+    header = ["x (m)"] + [h for c in variants for h in (f"Wb r.m.s. {c} (m/s²)", f"Wz {c}")]
+    paragraphs.append(f"<p>Along the carbody at {v:g} km/h:</p>" + html_table(header, rows))
+    rows = []
+    for s in speeds:
+        row = [f"{s:g}"]
+        for c in variants:
+            part = against.sel(carbody=c, speed=s, position=centre)
+            row += [float(part["rms_wb"]), float(part["sperling"]), str(part["sperling_rating"].values)]
+        rows.append(row)
+    header = ["km/h"] + [h for c in variants for h in (f"Wb r.m.s. {c}", f"Wz {c}", f"rating {c}")]
+    paragraphs.append(f"<p>Carbody centre ({html.escape(centre)}) against speed:</p>" + html_table(header, rows))
+    if "rigid" in variants and "flexible" in variants:
+        fl = along.sel(carbody="flexible")
+        rg = along.sel(carbody="rigid")
+        ratio = fl["rms_wb"].values / rg["rms_wb"].values
+        j = int(np.argmax(ratio))
+        paragraphs.append(
+            f"<p>The flexible modes raise the Wb r.m.s. by up to {100 * (ratio[j] - 1):.0f} % (at x = "
+            f"{x[j]:.3g} m); at the centre the Sperling index is {float(fl['sperling'].sel(x=x[10])):.3f} "
+            f"against {float(rg['sperling'].sel(x=x[10])):.3f} for a rigid carbody.</p>")
+    rows = []
+    for p in positions:
+        a, b = freq.indices[p], timed.indices[p]
+        rows.append([p, a.rms_wb, b.rms_wb, 100 * (b.rms_wb / a.rms_wb - 1), a.sperling, b.sperling])
+    paragraphs.append(
+        f"<p>Cross-check of the two routes at {v:g} km/h: frequency domain (PSD) against an exact time "
+        f"integration over a synthesised profile ({TIME_CHECK_S:g} s, seed {SEED}, sample rate "
+        f"{timed.attrs['fs_hz']:g} Hz, first {timed.attrs['discarded_s']:.3g} s discarded):</p>"
+        + html_table(["position", "Wb r.m.s. PSD", "Wb r.m.s. time", "difference %", "Wz PSD", "Wz time"], rows))
+    c_ix, t_ix = freq.indices[centre], timed.indices[centre]
+    missing = "; ".join(f"{html.escape(k)}: {html.escape(m)}" for k, m in c_ix.missing.items())
+    paragraphs.append(
+        f"<p>EN 12299:2009 from the vertical floor acceleration at the centre: C<sub>Cz</sub> ≈ "
+        f"{c_ix.cc_z:.3g} m/s² (stationary 5 s r.m.s.; the time run's maximum 5 s value is {t_ix.cc_z:.3g} m/s², "
+        f"{html.escape(t_ix.cc_z_rating)}), N<sub>MV</sub> ≥ {c_ix.n_mv_lower_bound:.3g} "
+        f"({html.escape(c_ix.n_mv_lower_bound_rating)}). Not computable from a vertical model: {missing}.</p>")
+
+    def fig_along():
+        from railvib.plotting.ride import plot_along_carbody
+
+        return plot_along_carbody(along)
+
+    def fig_speed():
+        from railvib.plotting.ride import plot_against_speed
+
+        return plot_against_speed(against)
+
+    warnings = tuple(w for w in (along.attrs.get("warnings", ""), against.attrs.get("warnings", "")) if w)
+    return Section(
+        key="ride", title="Ride comfort on track irregularity", paragraphs=tuple(paragraphs),
+        figures={"ride_along_carbody": fig_along, "ride_against_speed": fig_speed, "ride_psd": freq.plot},
+        datasets={"ride_along_carbody": along, "ride_against_speed": against, "ride_psd": freq.to_dataset()},
+        warnings=warnings + freq.warnings,
+    )
