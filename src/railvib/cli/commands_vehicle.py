@@ -13,6 +13,8 @@ def register(sub) -> None:
     add_vehicle(p)
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.add_argument("-o", "--output", metavar="FILE", help="also save the modes (NetCDF)")
+    p.add_argument("--speed", type=float, default=None, metavar="KMH",
+                   help="running speed of a 3D vehicle, km/h (default: its design_speed; vertical vehicles ignore it)")
     p.set_defaults(func=cmd_modes)
 
     p = sub.add_parser("check", help="validate a vehicle file; static deflections and natural frequencies")
@@ -29,11 +31,21 @@ def cmd_presets(args) -> int:
     return 0
 
 
-def _modes(spec):
+def _modes(spec, speed_kmh=None):
     from railvib.analysis.modes import modal_analysis
     from railvib.models.vertical import vertical_system
+    from railvib.spec.vehicle3d import Vehicle3DSpec
 
-    system = vertical_system(spec)
+    if speed_kmh is not None and not (speed_kmh > 0 and speed_kmh < float("inf")):
+        from railvib.errors import AnalysisError
+
+        raise AnalysisError(f"--speed {speed_kmh:g} km/h: must be a finite number > 0")
+    if isinstance(spec, Vehicle3DSpec):  # the 3D model at speed (issue 8)
+        from railvib.models.vehicle3d import vehicle3d
+
+        system = vehicle3d(spec).system((spec.design_speed if speed_kmh is None else speed_kmh) / 3.6)
+    else:
+        system = vertical_system(spec)
     return system, modal_analysis(system)
 
 
@@ -48,7 +60,7 @@ def mode_table(modes) -> str:
 
 def cmd_modes(args) -> int:
     spec = vehicle_from_args(args)
-    _, modes = _modes(spec)
+    _, modes = _modes(spec, args.speed)
     if args.output:
         from railvib.io.netcdf import save_dataset
 

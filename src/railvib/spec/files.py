@@ -26,8 +26,10 @@ def parse_vehicle(text: str, source: str = "<string>") -> VehicleSpec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{source}: not valid TOML ({exc})") from None
+    from railvib.spec.vehicle3d import Vehicle3DSpec, is_3d  # a file with the 3D sections is a 3D vehicle
+
     try:
-        return from_mapping(VehicleSpec, data)
+        return from_mapping(Vehicle3DSpec if is_3d(data) else VehicleSpec, data)
     except SpecError as exc:
         raise SpecError(f"{source}: {exc.message}") from None
 

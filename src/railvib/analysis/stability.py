@@ -1,0 +1,152 @@
+"""Eigenvalue stability of a vehicle at speed: root locus and critical hunting speed.
+
+At each speed V the vehicle's first-order matrix (DOFs, velocities and the strokes of the series
+dampers, :meth:`railvib.core.system.LinearSystem.state_matrix`) gives the eigenvalues λ. Among the
+oscillating roots (Im λ > 0) the least damping ratio ζ = −Re λ/|λ| tells stability: the critical
+(hunting) speed is the lowest V where it crosses zero from above, found by bisection (Brent) between
+the sweep's speeds and reported with the mode's frequency Im λ/2π and label (the body and DOF with
+the largest kinetic-energy share, as :func:`railvib.analysis.modes.modal_analysis` labels modes).
+Overdamped roots (the dampers' relaxations) are not modes and are left out; a mode counts as
+unstable when ζ < −:data:`ZETA_TOL` (an undamped mode's roundoff is not instability).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+from scipy.optimize import brentq
+
+from railvib.analysis.modes import Modes, modal_analysis
+from railvib.errors import AnalysisError
+
+#: Frequency band of the modes searched for hunting (Hz): excludes the quasi-static creep roots.
+HUNTING_BAND_HZ = (0.05, 50.0)
+#: Damping ratios above −ZETA_TOL count as stable.
+ZETA_TOL = 1e-9
+
+
+def _check_speed(speed: float) -> float:
+    if not (np.isfinite(speed) and speed > 0):
+        raise AnalysisError(f"speed={speed!r} m/s: must be a finite number > 0")
+    return float(speed)
+
+
+def eigen(vehicle, speed: float, vectors: bool = False):
+    """Eigenvalues (and right eigenvectors) of the first-order matrix at ``speed`` (m/s)."""
+    a = vehicle.system(_check_speed(speed)).state_matrix()
+    return np.linalg.eig(a) if vectors else np.linalg.eigvals(a)
+
+
+def _oscillating(lam: np.ndarray) -> np.ndarray:
+    f = lam.imag / (2 * np.pi)
+    return (lam.imag > 1e-9 * np.maximum(np.abs(lam), 1.0)) & (f >= HUNTING_BAND_HZ[0]) & (f <= HUNTING_BAND_HZ[1])
+
+
+def least_damped(lam: np.ndarray) -> int:
+    """Index of the oscillating root with the least damping ratio."""
+    osc = np.flatnonzero(_oscillating(lam))
+    if osc.size == 0:
+        raise AnalysisError("stability: no oscillating root in the hunting band")
+    zeta = -lam[osc].real / np.abs(lam[osc])
+    return int(osc[np.argmin(zeta)])
+
+
+def least_damping_ratio(vehicle, speed: float) -> float:
+    lam = eigen(vehicle, speed)
+    i = least_damped(lam)
+    return float(-lam[i].real / abs(lam[i]))
+
+
+def modes_at_speed(vehicle, speed: float) -> Modes:
+    """Complex modes of the vehicle at ``speed`` (m/s): :func:`~railvib.analysis.modes.modal_analysis`."""
+    return modal_analysis(vehicle.system(_check_speed(speed)))
+
+
+def _mode_label(vehicle, speed: float) -> tuple[str, float]:
+    modes = modes_at_speed(vehicle, speed)
+    osc = np.flatnonzero((modes.data["damped_frequency_hz"].values >= HUNTING_BAND_HZ[0])
+                         & (modes.data["damped_frequency_hz"].values <= HUNTING_BAND_HZ[1]))
+    i = osc[np.argmin(modes.damping_ratio[osc])]
+    return modes.labels[i], float(modes.data["damped_frequency_hz"].values[i])
+
+
+@dataclass(frozen=True, eq=False)
+class Stability:
+    """A speed sweep: ``data`` has ``eigenvalue`` (speed, root; complex rad/s), ``least_damping_ratio``
+    and ``least_damped_frequency_hz`` (speed); ``critical_speed_kmh`` (None: stable over the sweep),
+    the hunting frequency and mode label at the critical speed (or at the least stable speed)."""
+
+    data: xr.Dataset
+    critical_speed_kmh: float | None
+    hunting_frequency_hz: float
+    mode: str
+
+    @property
+    def speeds_kmh(self) -> np.ndarray:
+        return self.data["speed_kmh"].values
+
+    def to_json(self) -> dict:
+        """The JSON shape of ``railvib stability --json``."""
+        return {"critical_speed_kmh": self.critical_speed_kmh,
+                "speeds_kmh": [float(v) for v in self.speeds_kmh],
+                "least_damping_ratio": [float(v) for v in self.data["least_damping_ratio"].values],
+                "hunting_frequency_hz": self.hunting_frequency_hz, "mode": self.mode}
+
+    def plot(self, **kwargs):
+        from railvib.plotting.stability import plot_root_locus
+
+        return plot_root_locus(self, **kwargs)
+
+
+def parse_speeds(text: str) -> np.ndarray:
+    """``START:STOP:STEP`` (km/h, STOP included when on the grid) or a comma list."""
+    try:
+        if ":" in text:
+            start, stop, step = (float(v) for v in text.split(":"))
+            if not (step > 0 and stop >= start):
+                raise ValueError
+            speeds = np.arange(start, stop + step * 1e-9, step)
+        else:
+            speeds = np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise AnalysisError(f"--speeds {text!r}: expected START:STOP:STEP with STEP > 0 and STOP >= START, "
+                            "or a comma list, km/h") from None
+    if speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise AnalysisError(f"--speeds {text!r}: every speed must be > 0 km/h")
+    return np.unique(speeds)
+
+
+def stability(vehicle, speeds_kmh: Sequence[float], refine: bool = True) -> Stability:
+    """Eigenvalues against speed and the critical hunting speed of ``vehicle`` (a
+    :class:`~railvib.models.vehicle3d.Vehicle3D`) over ``speeds_kmh``."""
+    v = np.asarray(speeds_kmh, float)
+    if v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise AnalysisError(f"speeds={list(v)} km/h: expected at least one speed, all > 0")
+    v = np.unique(v)
+    lam = np.stack([np.sort_complex(eigen(vehicle, s / 3.6)) for s in v])
+    idx = [least_damped(row) for row in lam]
+    zeta = np.array([-row[i].real / abs(row[i]) for row, i in zip(lam, idx)])
+    freq = np.array([row[i].imag / (2 * np.pi) for row, i in zip(lam, idx)])
+    crit = None
+    unstable = np.flatnonzero(zeta < -ZETA_TOL)
+    if unstable.size:
+        j = int(unstable[0])
+        crit = float(v[j])
+        if j > 0 and refine:
+            f = lambda s: least_damping_ratio(vehicle, s / 3.6) + ZETA_TOL
+            crit = float(brentq(f, v[j - 1], v[j], xtol=1e-6, rtol=1e-10))
+    at = crit if crit is not None else float(v[int(np.argmin(zeta))])
+    label, f_h = _mode_label(vehicle, at / 3.6)
+    ds = xr.Dataset(
+        {"eigenvalue": (("speed_kmh", "root"), lam, {"units": "rad/s"}),
+         "least_damping_ratio": ("speed_kmh", zeta, {"units": "1"}),
+         "least_damped_frequency_hz": ("speed_kmh", freq, {"units": "Hz"})},
+        coords={"speed_kmh": v, "root": np.arange(lam.shape[1])},
+        attrs={"title": "stability", "critical_speed_kmh": math.nan if crit is None else crit,
+               "hunting_frequency_hz": f_h, "mode": label},
+    )
+    return Stability(ds, crit, f_h, label)

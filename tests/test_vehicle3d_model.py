@@ -1,0 +1,162 @@
+"""The 3D vehicle model: its vertical plane against the vertical model, structure of C(V) and K, contact
+and kinematic-roll terms, the carbody's 3D beam and FE-mode routes."""
+
+import math
+
+import numpy as np
+import pytest
+
+from railvib.analysis.frequency_response import frequency_response
+from railvib.analysis.modes import modal_analysis
+from railvib.fe.modal_data import ModalData
+from railvib.models.carbody3d import beam_basis
+from railvib.models.vehicle3d import vehicle3d
+from railvib.models.vertical import vertical_system
+from railvib.spec import load_vehicle, with_values
+from railvib.spec.schema import from_mapping, to_mapping
+from railvib.spec.vehicle3d import Vehicle3DSpec
+
+
+@pytest.fixture(scope="module")
+def crh():
+    return load_vehicle("crh380a")
+
+
+def _planar(spec):
+    """No longitudinal stiffness (which, through the heights, adds pitch stiffness the vertical model lacks)."""
+    data = to_mapping(spec)
+    data.pop("traction_rods")
+    data["primary3d"]["longitudinal_stiffness"] = 0.0
+    data["secondary3d"]["longitudinal_stiffness"] = 0.0
+    return from_mapping(Vehicle3DSpec, data)
+
+
+def test_vertical_plane_reproduces_the_vertical_model_modes_and_frf(crh):
+    spec = _planar(crh)
+    v3 = vehicle3d(spec, plane="vertical").system(80.0)
+    v2 = vertical_system(spec)
+    assert v3.n == v2.n == 2 + 2 + 2 * 2
+    m3, m2 = modal_analysis(v3), modal_analysis(v2)
+    np.testing.assert_allclose(m3.frequency_hz, m2.frequency_hz, rtol=1e-10)
+    np.testing.assert_allclose(m3.damping_ratio, m2.damping_ratio, rtol=1e-9, atol=1e-12)
+    f = np.linspace(0.2, 30.0, 200)
+    outs = ["acceleration:carbody@3.0", "acceleration:carbody@12.5", "displacement:bogie1"]
+    ins = ["wheelset:1", "wheelset:3"]
+    h3 = frequency_response(v3, ins, v3.output_set(outs), f, method="direct")["H"].values
+    h2 = frequency_response(v2, ins, v2.output_set(outs), f, method="direct")["H"].values
+    np.testing.assert_allclose(h3, h2, rtol=1e-9, atol=1e-12 * np.abs(h2).max())
+
+
+def test_longitudinal_stiffness_at_height_is_what_the_vertical_model_lacks(crh):
+    """The same comparison fails (pitch differs) once the air springs' k_x acts at their height."""
+    spec = with_values(_planar(crh), {"secondary3d.longitudinal_stiffness": 168.9e3})
+    f3 = modal_analysis(vehicle3d(spec, plane="vertical").system(80.0)).frequency_hz
+    f2 = modal_analysis(vertical_system(spec)).frequency_hz
+    assert np.max(np.abs(f3 / f2 - 1)) > 1e-3
+
+
+def test_speed_dependence_and_non_symmetry(crh):
+    v = vehicle3d(crh)
+    c1, c2 = v.damping(50.0), v.damping(100.0)
+    np.testing.assert_allclose(c2 - c1, v.c_creep * (1 / 100 - 1 / 50) + 50.0 * v.g_gyro)
+    np.testing.assert_allclose(v.g_gyro, -v.g_gyro.T)
+    assert np.any(v.g_gyro)
+    # suspension alone is symmetric; the contact makes K and C(V) non-symmetric
+    np.testing.assert_allclose(v.c0, v.c0.T, atol=1e-9)
+    assert np.abs(v.k - v.k.T).max() > 1e6
+    assert np.abs(v.c_creep - v.c_creep.T).max() > 1e3
+    system = v.system(300 / 3.6)
+    assert system.n_internal == 4 + 2  # four yaw dampers, two lateral dampers
+
+
+def test_wheelset_stiffness_is_contact_plus_primary_plus_kinematic_roll(crh):
+    """K[y, y] of a wheelset: contact + 2 k_y + 2 k_z (λ b/l0)² from the rolling-radius roll."""
+    lam = 0.2
+    spec = with_values(crh, {"wheelsets.conicity": lam})
+    v = vehicle3d(spec)
+    i = v.dofs.index("wheelset2.y")
+    kz, ky, b, l0 = spec.primary.stiffness / 2, spec.primary3d.lateral_stiffness, 1.0, 0.7465
+    expected = v.contacts[1].stiffness()[0, 0] + 2 * ky + 2 * kz * (lam * b / l0) ** 2
+    assert v.k[i, i] == pytest.approx(expected, rel=1e-12)
+    j = v.dofs.index("wheelset2.rz")
+    kx = spec.primary3d.longitudinal_stiffness
+    assert v.k[j, j] == pytest.approx(v.contacts[1].stiffness()[1, 1] + 2 * kx * b**2, rel=1e-12)
+
+
+def test_alignment_input_acts_on_relative_displacement(crh):
+    """A uniform alignment shift under every wheelset with the whole vehicle shifted with it loads nothing."""
+    v = vehicle3d(crh)
+    q = np.zeros(v.n)
+    for d, name in enumerate(v.dofs):
+        if name.endswith(".y") and not name.startswith("carbody.q"):
+            q[d] = 1.0
+    w = np.zeros(len(v.inputs))
+    for j, inp in enumerate(v.inputs):
+        if inp.name.startswith("alignment:"):
+            w[j] = 1.0
+    np.testing.assert_allclose(v.k @ q - v.b0 @ w, 0.0, atol=1e-6 * np.abs(v.k).max())
+
+
+def test_beam_torsion_and_lateral_bending_frequencies(crh):
+    basis = beam_basis(crh)
+    labels = list(basis.labels)
+    L, c3 = crh.carbody.length, crh.carbody3d
+    ft = 1 / (2 * L) * math.sqrt(c3.torsional_stiffness * L / c3.roll_inertia)
+    assert basis.frequencies_hz[labels.index("torsion 1")] == pytest.approx(ft)
+    fl = 4.730041**2 / (2 * math.pi * L**2) * math.sqrt(c3.lateral_bending_stiffness * L / crh.carbody.mass)
+    assert basis.frequencies_hz[labels.index("lateral bending 1")] == pytest.approx(fl, rel=1e-6)
+    # shapes: twist gives u_z = y θ, u_y = −z θ; bending slopes move the section in x
+    s = basis.shape(np.array([L / 2, 1.0, 0.5]))  # front end, 1 m left, 0.5 m above the axis
+    t = labels.index("torsion 1")
+    assert s[2, t] == pytest.approx(math.sqrt(2)) and s[1, t] == pytest.approx(-0.5 * math.sqrt(2))
+    vb = labels.index("vertical bending 1")
+    assert s[2, vb] == pytest.approx(2.0, rel=1e-9)  # free end of the normalised shape
+
+
+def _beam_modal_file(spec, path, zero=False):
+    """The carbody beam's modes as FE-style line data (mass-normalised shapes at nodes along x)."""
+    basis = beam_basis(spec)
+    L, hc = spec.carbody.length, spec.carbody3d.cg_height
+    x = np.linspace(0.0, L, 201)
+    shapes = np.stack([basis.shape(np.array([L / 2 - xi, 0.0, 0.0])) for xi in x]) / np.sqrt(basis.modal_mass)
+    shapes[:, 0, :] *= -1.0  # body frame (x forward) to the file frame (x from the front end)
+    if zero:
+        shapes[:] = 0.0
+    data = ModalData(basis.frequencies_hz, np.array(basis.labels), np.arange(1, x.size + 1),
+                     np.column_stack([x, np.zeros_like(x), np.full_like(x, hc)]), shapes)
+    data.save(path)
+    return data
+
+
+def test_fe_modes_route_reproduces_the_beam(crh, tmp_path):
+    """Vertical bending only, no longitudinal elements on the carbody (line data carries neither a
+    section's twist nor its slope); the file route through railvib.fe.basis gives the beam's modes."""
+    data = to_mapping(with_values(crh, {"carbody3d.lateral_modes": 0, "carbody3d.torsion_modes": 0,
+                                        "secondary3d.longitudinal_stiffness": 0.0}))
+    for name in ("traction_rods", "yaw_dampers"):  # longitudinal elements would see the sections' slope
+        data.pop(name)
+    spec = from_mapping(Vehicle3DSpec, data)
+    _beam_modal_file(spec, tmp_path / "beam.npz")
+    fe = with_values(spec, {"carbody3d.flexibility": "file", "carbody3d.modal_file": str(tmp_path / "beam.npz"),
+                            "carbody3d.modal_file_cg": [spec.carbody.length / 2, 0.0, spec.carbody3d.cg_height],
+                            "carbody3d.modal_interpolate": "x"})
+    fa = modal_analysis(vehicle3d(spec).system(250 / 3.6)).frequency_hz
+    fb = modal_analysis(vehicle3d(fe).system(250 / 3.6)).frequency_hz
+    np.testing.assert_allclose(fb, fa, rtol=1e-6)
+
+
+def test_fe_carbody_without_flexible_coupling_reproduces_the_rigid_one(crh, tmp_path):
+    rigid = with_values(crh, {"carbody.flexible_modes": 0, "carbody3d.lateral_modes": 0, "carbody3d.torsion_modes": 0})
+    _beam_modal_file(crh, tmp_path / "zero.npz", zero=True)
+    fe = with_values(rigid, {"carbody3d.flexibility": "file", "carbody3d.modal_file": str(tmp_path / "zero.npz"),
+                             "carbody3d.modal_file_cg": [crh.carbody.length / 2, 0.0, crh.carbody3d.cg_height],
+                             "carbody3d.modal_interpolate": "x"})
+    mr = modal_analysis(vehicle3d(rigid).system(250 / 3.6))
+    mf = modal_analysis(vehicle3d(fe).system(250 / 3.6))
+    names = {f"carbody {lab}" for lab in beam_basis(crh).labels}
+    flex = [i for i, lab in enumerate(mf.labels) if lab in names]
+    assert len(flex) == 4
+    keep = np.setdiff1d(np.arange(len(mf)), flex)
+    np.testing.assert_allclose(mf.frequency_hz[keep], mr.frequency_hz, rtol=1e-10)
+    np.testing.assert_allclose(mf.damping_ratio[keep], mr.damping_ratio, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(np.sort(mf.frequency_hz[flex]), np.sort(beam_basis(crh).frequencies_hz), rtol=1e-9)
