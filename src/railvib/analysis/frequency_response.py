@@ -30,6 +30,10 @@ state: ``"direct"`` solves the augmented ``Z(ω)`` (the branch rows are ``k + i�
 eliminated give the branch's dynamic stiffness ``k iωc / (k + iωc)``); ``"modal"`` transforms the
 second-order DOFs by their undamped modes, keeps the strokes physical and balances the result.
 
+Hysteretic damping (``system.kh``, ``b0h``, and the outputs' ``sh``, ``th``: the loss part of mounts
+with a loss factor) enters ``Z(ω)`` as ``i Kh``: complex stiffness, so those systems are solved by
+``"direct"`` (the modal method falls back and says so).
+
 Accuracy is relative to the peak of each (output, input) pair over the frequencies asked for:
 deep in a roll-off (a long chain's transmissibility falls far below the peak) the modal sum of
 residues cannot resolve values below about ``1e-12`` of the peak; ask for ``"direct"`` there.
@@ -37,6 +41,7 @@ residues cannot resolve values below about ``1e-12`` of the peak; ask for ``"dir
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -243,6 +248,11 @@ def _direct(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.nda
     n, p, nm = system.n, len(out.names), len(cols)
     b0, b1 = system.b0[:, cols], system.b1[:, cols]
     td, tv = out.td[:, cols], out.tv[:, cols]
+    hyst = system.hysteretic
+    if hyst:
+        b0h = np.zeros_like(b0) if system.b0h is None else system.b0h[:, cols]
+        if system.kh is None:
+            system = dataclasses.replace(system, kh=np.zeros((n, n)))
     h = np.empty((omega.size, p, nm), complex)
     for sl in _chunks(omega.size, 16 * (2 * n * n + 2 * n * nm)):
         w = omega[sl, None, None]
@@ -250,8 +260,14 @@ def _direct(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.nda
         np.multiply(-(w**2), system.m, out=z.real)
         z.real += system.k
         np.multiply(w, system.c, out=z.imag)
-        x = np.linalg.solve(z, b0[None] + 1j * w * b1[None])
+        rhs = b0[None] + 1j * w * b1[None]
+        if hyst:
+            z.imag += system.kh
+            rhs = rhs + 1j * b0h[None]
+        x = np.linalg.solve(z, rhs)
         h[sl] = out.sd @ x + 1j * w * (out.sv @ x) - w**2 * (out.sa @ x) + td[None] + 1j * w * tv[None]
+        if out.sh is not None:
+            h[sl] += 1j * (out.sh @ x + out.th[:, cols][None])
     return h
 
 
@@ -345,7 +361,9 @@ def frequency_response(
     omega = 2 * np.pi * f
     attrs: dict[str, object] = {"method_requested": method}
     h = None
-    if method == "modal":
+    if method == "modal" and (system.hysteretic or outputs.sh is not None):
+        attrs["fallback"] = "hysteretic damping (complex stiffness) has no real modal form; used direct solves"
+    elif method == "modal":
         form = modal_form(system, outputs, [system.inputs[j].name for j in cols])
         attrs.update(modal_basis=form.basis, eigenvector_condition=form.condition)
         if not form.condition <= MODAL_MAX_CONDITION:

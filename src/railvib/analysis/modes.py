@@ -163,6 +163,7 @@ def modal_analysis(system: LinearSystem) -> Modes:
             "shape_imag": (("mode", "dof"), psi.T.imag),
         },
         coords={"mode": np.arange(1, nm + 1), "body": bodies, "dof": list(system.dofs)},
-        attrs={"overdamped_roots": n_overdamped, "title": "modes"},
+        attrs={"overdamped_roots": n_overdamped, "title": "modes",
+               **({"hysteretic": "left out: hysteretic damping is frequency-domain only"} if system.hysteretic else {})},
     )
     return Modes(ds)

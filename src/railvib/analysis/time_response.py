@@ -239,6 +239,8 @@ def time_response(
     y = _block_recursion(phi, ga, gb, ss.c, wr, x_phys.T, int(block_size))
     attrs: dict[str, object] = {"dt": dt, "hold": "first-order (linear between samples)",
                                 "block_size": int(block_size)}
+    if system.hysteretic:
+        attrs["hysteretic"] = "left out: hysteretic damping is frequency-domain only (use a Zener rubber model)"
     y += _times(wr, ss.d)
     if np.any(ss.e):
         if w_dot is None:

@@ -199,6 +199,21 @@ class Model:
             b0[:, j] += br.stiffness * ne * self._branch_row(i, br)
         return b0, b1
 
+    def hysteretic_matrices(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``Kh`` (n x n) and ``B0h`` (n x m) of the hysteretic springs, or None when there are none."""
+        lossy = [el for el in self.elements if el.loss_factor > 0]
+        if not lossy:
+            return None
+        names = [i.name for i in self.inputs]
+        kh, b0h = np.zeros((self.n, self.n)), np.zeros((self.n, len(names)))
+        for el in lossy:
+            t = self.relative_map(el)
+            kh += t.T @ el.hysteretic_stiffness @ t
+            if el.input is not None:
+                b0h[:, names.index(el.input)] += self.point_map(el.a).T @ el.hysteretic_stiffness @ \
+                    self._input_direction(el.input)
+        return kh, b0h
+
     def gravity_load(self) -> np.ndarray:
         """Generalised forces of gravity (−z) on every body's centre of gravity."""
         f = np.zeros(self.n)
@@ -209,6 +224,7 @@ class Model:
     def assemble(self) -> LinearSystem:
         """The linear system with the dynamic stiffness of every element."""
         b0, b1 = self.input_matrices()
+        hyst = self.hysteretic_matrices()
         dofs, dof_body, motion = [], [], []
         for b in self.bodies:
             dofs += [f"{b.name}.{d}" for d in b.dof_names]
@@ -222,7 +238,7 @@ class Model:
             dofs=tuple(dofs), dof_body=tuple(dof_body), dof_motion=tuple(motion),
             m=self.mass_matrix(), c=self.damping_matrix(), k=self.stiffness_matrix(),
             inputs=self.inputs, b0=b0, b1=b1, resolver=self._resolver, bodies=tuple(b.name for b in self.bodies),
-            n_internal=len(self.branches),
+            n_internal=len(self.branches), kh=None if hyst is None else hyst[0], b0h=None if hyst is None else hyst[1],
         )
 
     # --- outputs ------------------------------------------------------------------------------
@@ -258,18 +274,20 @@ class Model:
             branches = [(i, br) for i, br in enumerate(self.branches) if br.group == target]
             if not members and not branches:
                 raise ModelError(f"output {name!r}: element group {target!r} unknown; {nearest(target, self.groups())}")
-            sd, sv = np.zeros(n), np.zeros(n)
-            td, tv = np.zeros(m), np.zeros(m)
+            sd, sv, sh = np.zeros(n), np.zeros(n), np.zeros(n)
+            td, tv, th = np.zeros(m), np.zeros(m), np.zeros(m)
             names = [i.name for i in self.inputs]
             for el in members:
                 t = self.relative_map(el)
                 sd += (el.dynamic_stiffness @ t)[axis]
                 sv += (el.damping @ t)[axis]
+                sh += (el.hysteretic_stiffness @ t)[axis]
                 if el.input is not None:
                     e = self._input_direction(el.input)
                     j = names.index(el.input)
                     td[j] -= (el.dynamic_stiffness @ e)[axis]
                     tv[j] -= (el.damping @ e)[axis]
+                    th[j] -= (el.hysteretic_stiffness @ e)[axis]
             for i, br in branches:  # f = k (δ − s) along the line, its component on the axis
                 na = br.direction[axis]
                 sd += na * br.stiffness * self._branch_row(i, br)
@@ -277,6 +295,8 @@ class Model:
                     e = self._input_direction(br.input)
                     td[names.index(br.input)] -= na * br.stiffness * float(np.asarray(br.direction) @ e)
             zn = np.zeros(n)
+            if np.any(sh) or np.any(th):
+                return Output(name, "force", sd, sv, zn, td, tv, sh, th)
             return Output(name, "force", sd, sv, zn, td, tv)
         point = self._point(name, target)
         row = self.point_map(point)[axis]

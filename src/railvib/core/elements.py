@@ -40,7 +40,9 @@ class SpringDamper:
 
     ``stiffness`` is what the dynamic model uses. For a rubber mount give the static stiffness and a
     ``dynamic_ratio``: the dynamic model then uses ``static × ratio`` while static deflection uses the
-    static value (:attr:`static_stiffness`).
+    static value (:attr:`static_stiffness`). ``loss_factor`` η makes the spring hysteretic in the
+    frequency domain: its dynamic stiffness becomes ``static × ratio × (1 + iη)`` (frequency analyses
+    only; the time domain needs a Zener or generalised-Maxwell model, see :mod:`railvib.core.rubber`).
     """
 
     name: str
@@ -51,8 +53,11 @@ class SpringDamper:
     input: str | None = None
     dynamic_ratio: float = 1.0
     group: str = ""
+    loss_factor: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (np.isfinite(self.loss_factor) and self.loss_factor >= 0):
+            raise ModelError(f"element {self.name!r}: loss_factor={self.loss_factor!r} must be >= 0")
         object.__setattr__(self, "stiffness", _diag3(self.stiffness, self.name, "stiffness"))
         object.__setattr__(self, "damping", _diag3(self.damping, self.name, "damping"))
         if self.b is not None and self.input is not None:
@@ -67,6 +72,11 @@ class SpringDamper:
     @property
     def static_stiffness(self) -> np.ndarray:
         return self.stiffness
+
+    @property
+    def hysteretic_stiffness(self) -> np.ndarray:
+        """``η × dynamic stiffness``: the loss part, entering frequency analyses as ``i`` times it."""
+        return self.dynamic_stiffness * self.loss_factor
 
 
 @dataclass(frozen=True, eq=False)

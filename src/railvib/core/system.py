@@ -49,7 +49,11 @@ class Input:
 
 @dataclass(frozen=True, eq=False)
 class Output:
-    """A named linear output ``y = Sd q + Sv q' + Sa q'' + Td w + Tv w'`` (rows of length n and m)."""
+    """A named linear output ``y = Sd q + Sv q' + Sa q'' + Td w + Tv w'`` (rows of length n and m).
+
+    ``sh``, ``th`` (optional) are the hysteretic terms: in the frequency domain ``y`` gets
+    ``i (Sh q + Th w)`` (the loss part of a hysteretic mount's force); time analyses have none.
+    """
 
     name: str
     quantity: str
@@ -58,6 +62,8 @@ class Output:
     sa: np.ndarray
     td: np.ndarray
     tv: np.ndarray
+    sh: np.ndarray | None = None
+    th: np.ndarray | None = None
 
     @property
     def unit(self) -> str:
@@ -75,6 +81,8 @@ class OutputSet:
     sa: np.ndarray
     td: np.ndarray
     tv: np.ndarray
+    sh: np.ndarray | None = None
+    th: np.ndarray | None = None
 
     @property
     def units(self) -> tuple[str, ...]:
@@ -82,6 +90,7 @@ class OutputSet:
 
     @classmethod
     def stack(cls, outputs: Sequence[Output]) -> OutputSet:
+        hyst = any(o.sh is not None or o.th is not None for o in outputs)
         return cls(
             names=tuple(o.name for o in outputs),
             quantities=tuple(o.quantity for o in outputs),
@@ -90,6 +99,8 @@ class OutputSet:
             sa=np.vstack([o.sa for o in outputs]),
             td=np.vstack([o.td for o in outputs]),
             tv=np.vstack([o.tv for o in outputs]),
+            sh=np.vstack([np.zeros_like(o.sd) if o.sh is None else o.sh for o in outputs]) if hyst else None,
+            th=np.vstack([np.zeros_like(o.td) if o.th is None else o.th for o in outputs]) if hyst else None,
         )
 
 
@@ -132,6 +143,10 @@ class LinearSystem:
         Body names, in DOF order.
     n_internal
         How many of the last DOFs are first-order internal states (see the module notes).
+    kh, b0h
+        Hysteretic (structural) damping, frequency domain only: ``Z(ω)`` gets ``i Kh`` and the input
+        side ``i B0h`` (the loss part ``i η k`` of hysteretic mounts). None: no hysteretic terms.
+        Modes and time responses leave them out (say so in their ``attrs``).
     """
 
     dofs: tuple[str, ...]
@@ -146,6 +161,13 @@ class LinearSystem:
     resolver: Callable[[LinearSystem, str], Output] | None = field(default=None, repr=False)
     bodies: tuple[str, ...] = ()
     n_internal: int = 0
+    kh: np.ndarray | None = None
+    b0h: np.ndarray | None = None
+
+    @property
+    def hysteretic(self) -> bool:
+        """True when the system has hysteretic (frequency-domain only) damping terms."""
+        return bool((self.kh is not None and np.any(self.kh)) or (self.b0h is not None and np.any(self.b0h)))
 
     def __post_init__(self) -> None:
         if self.n_internal != 0 and not 0 < self.n_internal < len(self.dofs):
