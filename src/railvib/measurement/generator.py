@@ -164,8 +164,8 @@ def field_test_record(
         if max(orders) * rotor_hz >= 0.5 * fs:
             raise AnalysisError(f"field test: order {max(orders)} of {rotor_hz:g} Hz lies above the Nyquist "
                                 f"frequency {0.5 * fs:g} Hz of sample_rate={fs:g} Hz; expected a higher rate")
-    n_lead = int(round(lead_in * fs))
-    n = int(round(duration * fs))
+    n_lead = round(lead_in * fs)
+    n = round(duration * fs)
     if n < 16:
         raise AnalysisError(f"field test: duration={duration:g} s at {fs:g} Hz gives {n} samples; expected >= 16")
     t = np.arange(n_lead + n) / fs

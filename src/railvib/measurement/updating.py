@@ -1,0 +1,186 @@
+"""Model updating: fit the carbody's bending stiffness so the model's first bending mode matches a test.
+
+:func:`update_bending_stiffness` identifies the carbody's first bending mode in a record (carbody
+channels, :func:`railvib.measurement.identification.identify_mode`: tones removed, FDD across the
+channels, the wheelset filter at the vehicle's speed divided out, pole fit), then solves
+
+    f_model(EI) = f_identified,   f_model = modal_analysis(vertical_system(spec(EI))).find(label)
+
+for ``EI = carbody.bending_stiffness`` by Brent's method on ``ln EI`` (a free–free beam has
+``f ∝ √EI``; coupled to the equipment the dependence is weaker but still monotonic while the mode
+keeps its label). The spec is changed only through :func:`railvib.spec.paths.with_value`, so the
+updated vehicle is validated like a file. The result holds the model's frequency and damping ratio
+of the mode before and after, beside the identified ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize as so
+
+from railvib.analysis.modes import modal_analysis
+from railvib.errors import AnalysisError, ModelError, SpecError
+from railvib.measurement.identification import IdentifiedMode, identify_mode
+from railvib.measurement.records import Record
+from railvib.models.vertical import vertical_system, wheelset_positions
+from railvib.spec.paths import get_value, with_value
+from railvib.spec.vehicle import VehicleSpec
+
+MODE_LABEL = "carbody bending 1"
+PARAMETER = "carbody.bending_stiffness"
+
+
+@dataclass(frozen=True)
+class ModelMode:
+    """A model's mode: frequency (Hz, ``|λ|/2π``) and damping ratio at one parameter value."""
+
+    parameter: str
+    value: float
+    label: str
+    frequency_hz: float
+    damping_ratio: float
+
+    def to_dict(self) -> dict:
+        return {self.parameter: self.value, "frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio}
+
+
+@dataclass(frozen=True, eq=False)
+class UpdateResult:
+    """Identified mode, the model before and after, and the updated spec."""
+
+    identified: IdentifiedMode
+    before: ModelMode
+    after: ModelMode
+    spec: VehicleSpec
+    evaluations: int
+
+    @property
+    def change(self) -> float:
+        """Relative change of the parameter, ``after / before − 1``."""
+        return self.after.value / self.before.value - 1.0
+
+    def to_dict(self) -> dict:
+        """The JSON shape of ``railvib measure update --json``."""
+        return {
+            "mode": self.before.label,
+            "parameter": self.before.parameter,
+            "identified": self.identified.to_dict(),
+            "before": self.before.to_dict(),
+            "after": self.after.to_dict(),
+            "change_percent": 100.0 * self.change,
+            "frequency_error_before_percent": 100.0 * (self.before.frequency_hz / self.identified.frequency_hz - 1),
+            "frequency_error_after_percent": 100.0 * (self.after.frequency_hz / self.identified.frequency_hz - 1),
+            "evaluations": self.evaluations,
+        }
+
+
+def model_mode(spec: VehicleSpec, label: str = MODE_LABEL, parameter: str = PARAMETER) -> ModelMode:
+    """The model's mode ``label`` (full vehicle on its wheelsets)."""
+    modes = modal_analysis(vertical_system(spec))
+    i = modes.find(label)
+    return ModelMode(parameter, float(get_value(spec, parameter)), label, float(modes.frequency_hz[i]),
+                     float(modes.damping_ratio[i]))
+
+
+def fit_parameter(spec: VehicleSpec, target_hz: float, *, label: str = MODE_LABEL, parameter: str = PARAMETER,
+                  rtol: float = 1e-5, max_factor: float = 10.0) -> tuple[VehicleSpec, int]:
+    """The spec with ``parameter`` set so that mode ``label`` lies at ``target_hz``, and the evaluations used.
+
+    Searches ``parameter`` within ``[p0 / max_factor, p0 · max_factor]`` (``p0`` its current value);
+    raises AnalysisError when the target is out of reach or the mode changes label on the way.
+    """
+    if not (np.isfinite(target_hz) and target_hz > 0):
+        raise AnalysisError(f"target frequency={target_hz!r} Hz; expected a finite number > 0")
+    p0 = float(get_value(spec, parameter))
+    if not p0 > 0:
+        raise SpecError(f"{parameter}={p0!r}; expected a value > 0 to scale")
+    count = 0
+
+    def miss(log_p: float) -> float:
+        nonlocal count
+        count += 1
+        try:
+            f = model_mode(with_value(spec, parameter, float(np.exp(log_p))), label, parameter).frequency_hz
+        except ModelError:
+            raise AnalysisError(f"model updating: at {parameter}={np.exp(log_p):.4g} the model has no mode "
+                                f"{label!r}; expected the mode to keep its label (narrow the change)") from None
+        return np.log(f / target_hz)
+
+    a, b = np.log(p0), np.log(p0)
+    fa = miss(a)
+    if fa == 0.0:
+        return spec, count
+    # f ~ sqrt(p) for a free beam: the first step goes where that would land, then widens to a bracket
+    step = -2.0 * fa
+    b = a + step
+    fb = miss(b)
+    lo_lim, hi_lim = np.log(p0 / max_factor), np.log(p0 * max_factor)
+    while fa * fb > 0:
+        a, fa = b, fb
+        b = float(np.clip(b + step, lo_lim, hi_lim))
+        if b == a:
+            raise AnalysisError(f"model updating: mode {label!r} cannot reach {target_hz:.4g} Hz with {parameter} "
+                                f"within x{max_factor:g} of {p0:.4g}; expected a target the model can match")
+        fb = miss(b)
+        step *= 2.0
+    root = so.brentq(miss, min(a, b), max(a, b), xtol=1e-9, rtol=rtol)
+    updated = with_value(spec, parameter, float(np.exp(root)))
+    f = model_mode(updated, label, parameter).frequency_hz
+    count += 1
+    if abs(f / target_hz - 1) > 1e-3:
+        raise AnalysisError(f"model updating: mode {label!r} jumps past {target_hz:.4g} Hz near {parameter}="
+                            f"{np.exp(root):.4g} (reaches {f:.4g} Hz); expected a continuous match (mode labels swap)")
+    return updated, count
+
+
+def default_channels(record: Record) -> list[str]:
+    """The record's carbody channels (names starting with ``carbody``)."""
+    chans = [c for c in record.channels if c.lower().startswith("carbody")]
+    if not chans:
+        raise SpecError(f"record: channels={list(record.channels)} has none named 'carbody...'; expected "
+                        "the carbody channels given (--channel NAME)")
+    return chans
+
+
+def update_bending_stiffness(
+    record: Record,
+    spec: VehicleSpec,
+    channels: Sequence[str] | None = None,
+    *,
+    band: tuple[float, float] | None = None,
+    speed_kmh: float | None = None,
+    wheelset_filter: bool = True,
+    segment_duration: float = 4.0,
+    label: str = MODE_LABEL,
+    parameter: str = PARAMETER,
+) -> UpdateResult:
+    """Identify mode ``label`` in the record and fit ``parameter`` of ``spec`` to it.
+
+    Parameters
+    ----------
+    record, spec
+        The measured record and the vehicle to update.
+    channels
+        Carbody channels (default: those named ``carbody...``).
+    band
+        Hz searched for the peak (default: the model's frequency ``× [0.75, 1.3]``).
+    speed_kmh
+        Running speed of the record (default ``spec.design_speed``); with ``wheelset_filter`` the
+        wheelset filter of a symmetric mode at this speed is divided out before the fit.
+    segment_duration
+        Welch segment length, s.
+    """
+    channels = default_channels(record) if channels is None else list(channels)
+    before = model_mode(spec, label, parameter)
+    if band is None:
+        band = (0.75 * before.frequency_hz, 1.3 * before.frequency_hz)
+    speed = (spec.design_speed if speed_kmh is None else float(speed_kmh)) if wheelset_filter else None
+    ident = identify_mode(
+        record, channels, band, segment_duration=segment_duration, speed_kmh=speed,
+        wheelset_x=wheelset_positions(spec) if wheelset_filter else None,
+    )
+    updated, count = fit_parameter(spec, ident.frequency_hz, label=label, parameter=parameter)
+    return UpdateResult(ident, before, model_mode(updated, label, parameter), updated, count + 1)
