@@ -14,6 +14,7 @@ import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -59,34 +60,82 @@ class CarbodyFile:
 
     def modes(self, n_modes: int | None = None) -> tuple[FEModel, ModalData, np.ndarray]:
         """(model, modal data at all nodes with family labels, (n, 6) family energy shares)."""
-        from railvib.fe.mode_labels import FAMILIES, family_energies, ordinal_labels
-
         n = self.n_modes if n_modes is None else int(n_modes)
-        model = self.model()
-        full = free_free_modes(model, n)
-        rows = np.arange(model.n_nodes)
-        shapes = model.shapes_at(full.vectors, rows)
-        share = family_energies(model.node_xyz, shapes, model.nodal_translational_mass())
-        labels = ordinal_labels(np.array(FAMILIES, dtype=object)[np.argmax(share, axis=1)])
-        data = ModalData(full.frequencies_hz, labels, model.node_ids, model.node_xyz, shapes,
-                         np.full(n, self.damping_ratio))
-        return model, data, share
+        try:
+            hash(self.spec)
+        except TypeError:  # a beam with per-element arrays: not cached
+            return _solve(self.spec, n, self.damping_ratio)
+        return _cached_solve(self.spec, n, self.damping_ratio)
+
+
+def _solve(spec, n: int, damping_ratio: float):
+    from railvib.fe.mode_labels import FAMILIES, family_energies, ordinal_labels
+
+    model = carbody_shell(spec).model if isinstance(spec, CarbodyShellSpec) else beam_model(spec)
+    full = free_free_modes(model, n)
+    shapes = model.shapes_at(full.vectors, np.arange(model.n_nodes))
+    share = family_energies(model.node_xyz, shapes, model.nodal_translational_mass())
+    share.setflags(write=False)
+    labels = ordinal_labels(np.array(FAMILIES, dtype=object)[np.argmax(share, axis=1)])
+    data = ModalData(full.frequencies_hz, labels, model.node_ids, model.node_xyz, shapes, np.full(n, damping_ratio))
+    return model, data, share
+
+
+#: Solved models by (spec, n, damping): a CLI run or a sweep asks for the same carbody again.
+_cached_solve = lru_cache(maxsize=4)(_solve)
+
+
+METHODS = ("guyan", "craig-bampton")
+
+
+def reduce_carbody(body: CarbodyFile, method: str, n_modes: int | None = None,
+                   fixed_modes: int | None = None):
+    """Reduce ``body`` to its interface and compare with the full model (the paper's Table 2).
+
+    Returns ``(comparison, reduced)``: a :class:`~railvib.fe.reduction.ModeComparison` of the first
+    ``n_modes`` (the file's ``modes``) original and reduced modes, and the reduced :class:`ModalData` at the
+    interface nodes, each mode labelled as the original mode of highest MAC, with the file's damping ratio.
+    """
+    from railvib.fe.reduction import compare_modes, craig_bampton, guyan, map_points, reduced_modes
+
+    if method not in METHODS:
+        raise SpecError(f"--method {method!r}: expected one of {', '.join(METHODS)}")
+    n = body.n_modes if n_modes is None else int(n_modes)
+    model, original, _ = body.modes(n)
+    rows = map_points(model, body.interface.points, body.interface.tolerance)
+    q = body.interface.fixed_modes if fixed_modes is None else int(fixed_modes)
+    red = guyan(model, rows) if method == "guyan" else craig_bampton(model, rows, q)
+    available = red.n_boundary + (red.fixed_interface_hz.size if method == "craig-bampton" else 0) - red.n_rigid
+    if available < n:
+        raise SpecError(f"modes={n}: the {method} model of {len(rows)} interface nodes has only {available} "
+                        "elastic modes, expected more interface points or fewer modes")
+    data = reduced_modes(red, n)
+    full_at = original.select_nodes(data.node_ids)
+    from railvib.fe.reduction import mac
+
+    best = np.argmax(mac(full_at.shapes.reshape(-1, n), data.shapes.reshape(-1, n)), axis=0)
+    data = ModalData(data.frequencies_hz, original.labels[best], data.node_ids, data.node_xyz, data.shapes,
+                     np.full(n, body.damping_ratio))
+    return compare_modes(original, data, n), data
 
 
 def default_interface(spec: CarbodyShellSpec | BeamSpec) -> InterfaceSpec:
-    """Air-spring seats, floor centreline and roof points for a shell; every 8th node for a beam.
+    """Air-spring seats, floor, roof and side-wall points for a shell; 17 nodes end to end for a beam.
 
-    Shell: the four air-spring seats (x = L/2 ± 0.35 L, y = ±0.34 width on the floor), nine floor
-    cross-sections of three points (y = -0.4 w, 0, 0.4 w) and six roof points: 37 nodes, 111 DOFs.
+    Shell: the four air-spring seats (x = L/2 ± 0.35 L, y = ±0.34 width on the floor), and at nine
+    equally spaced x from end to end three floor points (y = -0.4 w, 0, 0.4 w) and two roof points
+    (y = ±0.4 w), at the seven inner ones a point on each side wall at 0.3 height: 63 nodes, 189 DOFs.
     """
     if isinstance(spec, BeamSpec):
-        x = spec.node_x[:: max(1, spec.n_elements // 8)]
+        x = spec.node_x[np.unique(np.round(np.linspace(0, spec.n_elements, 17)).astype(int))]
         return InterfaceSpec(tuple((float(v), 0.0, spec.z_axis) for v in x), fixed_modes=10)
     L, w, z0, h = spec.length, spec.width, spec.z_floor, spec.height
     seats = [(L / 2 + s * 0.35 * L, t * 0.34 * w, z0) for s in (-1, 1) for t in (-1, 1)]
-    floor = [(float(x), t * 0.4 * w, z0) for x in np.linspace(0.02 * L, 0.98 * L, 9) for t in (-1, 0, 1)]
-    roof = [(x, t * 0.4 * w, z0 + h) for x in (0.15 * L, 0.5 * L, 0.85 * L) for t in (-1, 1)]
-    return InterfaceSpec(tuple(seats + floor + roof))
+    floor = [(float(x), t * 0.4 * w, z0) for x in np.linspace(0.0, L, 9) for t in (-1, 0, 1)]
+    xs = np.linspace(0.0, L, 9)
+    roof = [(float(x), t * 0.4 * w, z0 + h) for x in xs for t in (-1, 1)]
+    walls = [(float(x), t * w / 2, z0 + 0.3 * h) for x in xs[1:-1] for t in (-1, 1)]  # below the windows
+    return InterfaceSpec(tuple(seats + floor + roof + walls))
 
 
 def _path(prefix: str, key: str) -> str:
@@ -237,5 +286,5 @@ def load_carbody(path: str | Path | None = None) -> CarbodyFile:
     return parse_carbody(data, str(path))
 
 
-__all__ = ["CarbodyFile", "InterfaceSpec", "default_interface", "load_carbody", "parse_carbody",
+__all__ = ["CarbodyFile", "InterfaceSpec", "default_interface", "load_carbody", "parse_carbody", "reduce_carbody",
            "parse_beam", "parse_shell", "Material", "Opening"]
