@@ -95,5 +95,7 @@ def test_bad_ride_input(emu_module):
     assert r.band_hz == pytest.approx((300 / 3.6 / 120, 300 / 3.6))
     with pytest.raises(AnalysisError, match="method"):
         ride(emu_module, "german-low", 300, ["carbody@12.5"], method="modal")
+    with pytest.raises(AnalysisError, match="vertical profile"):
+        ride(emu_module, "german-low", 300, ["carbody@12.5"], channel="alignment")
     with pytest.raises(AnalysisError, match="longest wavelength"):
         ride(emu_module, "china-hsr", 50, ["carbody@12.5"], method="time", duration=5.0)

@@ -68,5 +68,6 @@ def test_report_section(emu):
     assert 300.0 in s.datasets["ride_against_speed"]["speed"].values
     text = " ".join(s.paragraphs)
     assert "Sperling" in text and "N<sub>MV</sub>" in text and "x and y" in text
+    assert "Equipment suspension" in text and "1 (as designed)" in text
     fig = s.figures["ride_along_carbody"]()
     assert len(fig.axes) == 3

@@ -14,11 +14,34 @@ from railvib.spec.vehicle import VehicleSpec
 TRACK = "german-low"
 SEED = 1
 TIME_CHECK_S = 40.0
+EQUIPMENT_FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0, 100.0)
 
 
 def _key_positions(spec: VehicleSpec) -> list[str]:
     half, lb = spec.carbody.length / 2, spec.bogies.centre_half_distance
     return [f"carbody@{half - lb:.6g}", f"carbody@{half:.6g}", f"carbody@{half + lb:.6g}"]
+
+
+def _equipment_paragraphs(spec: VehicleSpec, v: float, centre: str, ride) -> list[str]:
+    """Comfort at the centre against the mount stiffness of the heaviest unit (its suspension matters)."""
+    from railvib.spec.paths import with_value
+
+    if not spec.equipment:
+        return []
+    eq = max(spec.equipment, key=lambda e: e.mass)
+    rows = []
+    for factor in EQUIPMENT_FACTORS:
+        variant = with_value(spec, f"equipment.{eq.name}.mount_stiffness", eq.mount_stiffness * factor)
+        ix = ride(variant, TRACK, v, [centre, eq.name]).indices
+        k_dyn = 2 * eq.mount_stiffness * factor * eq.dynamic_stiffness_ratio
+        f_unit = np.sqrt(k_dyn / eq.mass) / (2 * np.pi) if eq.frame is None else "–"
+        rows.append([f"{factor:g}" + (" (as designed)" if factor == 1 else ""), f_unit, ix[centre].rms_wb,
+                     ix[centre].sperling, ix[eq.name].rms_wb])
+    stage = "" if eq.frame is None else " (two-stage: the unit-on-frame mounts are scaled)"
+    return [f"<p>Equipment suspension: the mount stiffness of {html.escape(eq.name)} ({eq.mass:g} kg) scaled"
+            f"{stage}, at {v:g} km/h (frequency route):</p>"
+            + html_table(["stiffness factor", "unit bounce on rigid base (Hz)", f"Wb r.m.s. {centre}",
+                          f"Wz {centre}", f"Wb r.m.s. {eq.name}"], rows)]
 
 
 def section(spec: VehicleSpec) -> Section:
@@ -76,6 +99,7 @@ def section(spec: VehicleSpec) -> Section:
             f"<p>The flexible modes raise the Wb r.m.s. by up to {100 * (ratio[j] - 1):.0f} % (at x = "
             f"{x[j]:.3g} m); at the centre the Sperling index is {float(fl['sperling'].sel(x=x[10])):.3f} "
             f"against {float(rg['sperling'].sel(x=x[10])):.3f} for a rigid carbody.</p>")
+    paragraphs += _equipment_paragraphs(spec, v, centre, ride)
     rows = []
     for p in positions:
         a, b = freq.indices[p], timed.indices[p]

@@ -236,6 +236,9 @@ def ride(
         raise AnalysisError(f"method={method!r}: expected one of {', '.join(METHODS)}")
     v = speed_ms(speed_kmh)
     tr = resolve_track(track, channel, value_scale)
+    if tr.channel != "vertical":
+        raise AnalysisError(f"track channel={tr.channel!r}: the vertical model takes the vertical profile "
+                            "(channel 'vertical')")
     choice = band_at_speed(tr, v, band_hz) if isinstance(tr, TrackSpectrum) else profile_band(tr, v, band_hz)
     band = choice.band_hz
     names = [output_name(p) for p in positions]
@@ -249,8 +252,13 @@ def ride(
     else:
         idx, psd, series, info = _time_route(spec, system, outputs, list(positions), tr, v, band, excitations, seed,
                                              duration, fs)
-    warnings = (choice.warning,) if choice.warning else ()
+    warnings = [choice.warning] if choice.warning else []
+    for ex in excitations:
+        f0 = getattr(ex, "frequency", None)
+        if isinstance(ex, (Unbalance, Sine)) and not band[0] <= f0 <= band[1]:
+            warnings.append(f"excitation on {ex.input!r} at {f0:g} Hz lies outside the band "
+                            f"{band[0]:.4g}–{band[1]:.4g} Hz; left out of the indices")
     info.update(speed_ms=v, flexible_modes=spec.carbody.flexible_modes)
     return RideResult(float(speed_kmh), track_label(tr), (float(band[0]), float(band[1])), method, idx, psd,
-                      series, warnings, info)
+                      series, tuple(warnings), info)
 
