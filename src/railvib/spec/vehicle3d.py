@@ -43,6 +43,7 @@ class Carbody3DSpec:
     yaw_inertia: float = key(unit="kg m^2", check="positive", doc="yaw inertia I_zz about the centre of gravity")
     cg_height: float = key(unit="m", check="positive", doc="centre of gravity above the rail top")
     width: float = key(default=3.38, unit="m", check="positive", doc="width (attachment points must lie within)")
+    floor_height: float = key(default=1.25, unit="m", check="positive", doc="floor above the rail (ride positions)")
     lateral_bending_stiffness: float | None = key(default=None, unit="N m^2", check="positive",
                                                   doc="lateral flexural rigidity EI_z (beam flexibility)")
     lateral_modes: int = key(default=0, doc="number of free-free lateral bending modes kept")
