@@ -183,3 +183,22 @@ def test_zip_combination():
     assert ds["defl"].dims == ("point",)
     np.testing.assert_allclose(ds["defl"].values, np.array([500, 1000, 2000]) * G / (2 * np.array([1e6, 2e6, 3e6])),
                                rtol=1e-9)
+
+
+def test_ride_metric_equals_the_ride_module():
+    from railvib.ride import ride
+
+    text = ('[[metric]]\nname = "wb"\nkind = "ride"\nposition = "carbody@12.5"\nspeed = 300.0\npoints_per_decade = 300\n'
+            '[[metric]]\nname = "sp"\nkind = "ride"\nposition = "carbody@4"\nspeed = 200.0\nindex = "sperling"\n'
+            'track = "german-high"\npoints_per_decade = 300\n')
+    # the bogie spacing moves the wheelsets: their delays change with the design point
+    study = _study('"equipment.transformer.mount_stiffness" = [1e6, 4e6]\n"bogies.centre_half_distance" = [8.0, 8.75]',
+                   text)
+    ds = sweep(study)
+    assert ds["wb"].attrs["units"] == "m/s^2" and ds["sp"].attrs["units"] == "1"
+    for flat, p in enumerate(study.points()):
+        spec = with_values(study.vehicle, dict(zip(study.keys, p)))
+        wb = ride(spec, "german-low", 300, ["carbody@12.5"], points_per_decade=300).indices["carbody@12.5"].rms_wb
+        sp = ride(spec, "german-high", 200, ["carbody@4"], points_per_decade=300).indices["carbody@4"].sperling
+        assert ds["wb"].values.ravel()[flat] == pytest.approx(wb, rel=1e-9)
+        assert ds["sp"].values.ravel()[flat] == pytest.approx(sp, rel=1e-9)

@@ -10,6 +10,7 @@ analyses), :mod:`~railvib.sweep.plan` (a chunk of points), :mod:`~railvib.sweep.
 the result file), :mod:`~railvib.sweep.runner` (in process or on Dask).
 """
 
+from railvib.sweep import ride_metric as _ride_metric  # noqa: F401  (registers kind = "ride")
 from railvib.sweep.metrics import METRICS, Metric, register_metric
 from railvib.sweep.plan import Plan, evaluate_chunk, make_plan
 from railvib.sweep.runner import run_sweep, sweep

@@ -16,12 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railvib.errors import RailvibError
-from railvib.models.vertical import vertical_model
-from railvib.spec import with_values
+from railvib.errors import ModelError, RailvibError
+from railvib.models.vertical import vertical_model, wheelset_positions
+from railvib.spec import get_value, with_values
 from railvib.spec.vehicle import VehicleSpec
 
-ARRAYS = ("m", "c", "k", "b0", "b1", "sd", "sv", "sa", "td", "tv", "ks", "fg", "srows")
+ARRAYS = ("m", "c", "k", "b0", "b1", "sd", "sv", "sa", "td", "tv", "ks", "fg", "srows", "wx")
 _RTOL = 1e-10  # linearity check, relative to each array's largest entry
 
 
@@ -58,6 +58,8 @@ def bundle(spec: VehicleSpec, needs: Needs) -> tuple[Structure, dict[str, np.nda
     """Everything the metrics need from one design point, as plain arrays (see :data:`ARRAYS`)."""
     model = vertical_model(spec)
     system = model.assemble()
+    if getattr(system, "n_internal", 0):
+        raise ModelError(f"vehicle {spec.name!r}: sweeps need a model without internal (first-order) states")
     cols = [system.input_index(name) for name in needs.inputs]
     if needs.outputs:
         out = system.output_set(list(needs.outputs))
@@ -79,6 +81,7 @@ def bundle(spec: VehicleSpec, needs: Needs) -> tuple[Structure, dict[str, np.nda
         "sd": out.sd, "sv": out.sv, "sa": out.sa, "td": out.td[:, cols], "tv": out.tv[:, cols],
         "ks": model.stiffness_matrix(static=True), "fg": model.gravity_load(),
         "srows": np.array(rows).reshape(len(rows), system.n),
+        "wx": wheelset_positions(spec),  # the ride metric's wheelset delays
     }
     structure = Structure(system.dofs, system.dof_body, system.dof_motion, system.bodies, static_rows)
     return structure, arrays
@@ -136,8 +139,6 @@ def affine_model(spec: VehicleSpec, keys: Sequence[str], probes: Sequence[float]
 
 
 def _get(spec, key):
-    from railvib.spec import get_value
-
     return get_value(spec, key)
 
 

@@ -179,31 +179,39 @@ class StackedSystem:
 
     def frf_reduce(self, o: int, i: int, omega: np.ndarray, reduce: Callable[[np.ndarray], np.ndarray]
                    ) -> tuple[np.ndarray, int]:
-        """``reduce(H)`` per point ((B', nf) → (B',)), evaluated in blocks; and the count of direct fallbacks.
+        """``reduce(H)`` per point ((B', nf) → (B',)), evaluated in blocks; and the count of direct fallbacks."""
+        return self.frf_combine(o, (i,), omega, lambda hs, rows: reduce(hs[0]))
+
+    def frf_combine(self, o: int, inputs: tuple[int, ...], omega: np.ndarray,
+                    reduce: Callable[[list[np.ndarray], slice], np.ndarray]) -> tuple[np.ndarray, int]:
+        """``reduce([H_i for i in inputs], rows)`` per block of points ((B', nf) each → (B',)); fallbacks.
 
         The modal sum is checked against direct solves at a few frequencies; points that differ by more
         than ``MODAL_RTOL`` of their peak (or give non-finite values) are recomputed by direct solves.
+        Memory is bounded by the block, never by the number of points.
         """
         bsz = self.size
         out = np.empty(bsz)
         kk = self.modal()[0].shape[1]
-        step = max(1, _BLOCK // max(1, omega.size * kk))
+        step = max(1, _BLOCK // max(1, omega.size * kk * len(inputs)))
         check = np.unique(np.linspace(0, omega.size - 1, min(_N_CHECK, omega.size)).round().astype(int))
         fallbacks = 0
         for s0 in range(0, bsz, step):
             sl = slice(s0, min(bsz, s0 + step))
-            h = self.frf_modal(o, i, omega, sl)
-            ref = self.frf_direct(o, i, omega[check], sl)
-            peak = np.abs(h).max(axis=1)
-            diff = np.abs(h[:, check] - ref).max(axis=1)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                rel = np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0))
-            bad = ~(np.nan_to_num(rel, nan=np.inf) <= MODAL_RTOL)
-            if bad.any():
-                rows = np.flatnonzero(bad) + s0
-                h[bad] = self.frf_direct(o, i, omega, rows)
-                fallbacks += int(bad.sum())
-            out[sl] = reduce(h)
+            hs = []
+            for i in inputs:
+                h = self.frf_modal(o, i, omega, sl)
+                ref = self.frf_direct(o, i, omega[check], sl)
+                peak = np.abs(h).max(axis=1)
+                diff = np.abs(h[:, check] - ref).max(axis=1)
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    rel = np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0))
+                bad = ~(np.nan_to_num(rel, nan=np.inf) <= MODAL_RTOL)
+                if bad.any():
+                    h[bad] = self.frf_direct(o, i, omega, np.flatnonzero(bad) + s0)
+                    fallbacks += int(bad.sum())
+                hs.append(h)
+            out[sl] = reduce(hs, sl)
         return out, fallbacks
 
     # --- static and time domain ---------------------------------------------------------------

@@ -40,7 +40,7 @@ from railvib.sweep.metrics import Metric, parse_metric
 
 COMBINE = ("product", "zip")
 STUDY_KEYS = ("vehicle", "combine", "batch_size", "vary", "metric", "description")
-DEFAULT_BATCH = 256
+DEFAULT_BATCH = 512
 
 
 @dataclass(frozen=True, eq=False)
