@@ -94,7 +94,7 @@ class RideResult:
         ds["sperling_rating"] = ("output", [self.indices[p].sperling_rating for p in pos])
         ds["wb_rating"] = ("output", [self.indices[p].wb_rating for p in pos])
         if self.series is not None:
-            ds["acceleration"] = self.series["y"].rename(time="time")
+            ds["acceleration"] = self.series["y"]
         ds.attrs.update({k: v for k, v in self.attrs.items() if isinstance(v, (int, float, str))})
         ds.attrs.update(speed_kmh=self.speed_kmh, track=self.track, band_hz=list(self.band_hz), method=self.method,
                         warnings="\n".join(self.warnings))
