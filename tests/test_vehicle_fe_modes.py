@@ -58,11 +58,15 @@ def _beam_data(length=CB.length, n=6):
     return free_free_modes(model, n).modal_data(model, [f"bending {k + 1}" for k in range(n)])
 
 
-@pytest.mark.parametrize("suffix", [".npz", ".h5", ".uff"])
+@pytest.mark.parametrize("suffix", [".npz", ".h5", ".uff", ".op4"])
 def test_modal_file_round_trip_gives_the_same_vehicle(tmp_path, suffix):
     if suffix == ".h5":
         pytest.importorskip("h5py")
-    if suffix == ".uff":
+    if suffix == ".op4":
+        from railvib.fe.nastran import write_nastran
+
+        _, path = write_nastran(_beam_data(), tmp_path / "beam.bdf", tmp_path / "beam.op4", binary=True)
+    elif suffix == ".uff":
         pytest.importorskip("pyuff")
         from railvib.fe.uff import write_uff
 

@@ -11,4 +11,7 @@ Modules, one concept each:
 - :mod:`railvib.fe.modal_data` -- :class:`ModalData`, the result the vehicle model consumes, NPZ/HDF5 I/O.
 - :mod:`railvib.fe.basis` -- :func:`modal_basis`: ModalData -> the core's flexible-body ModalBasis.
 - :mod:`railvib.fe.uff` -- UFF 15/2411 + 55 import/export of modal data (pyuff, optional).
+- :mod:`railvib.fe.nastran` -- Nastran OP4 (ASCII/binary) matrices and BDF GRIDs -> ModalData, and back.
+- :mod:`railvib.fe.carbody_file` -- the carbody TOML file (shell or beam, interface) and its reduction.
+- :mod:`railvib.fe.vehicle_modes` -- ``carbody.modes`` sources for the vertical vehicle model.
 """
