@@ -6,7 +6,8 @@ Each channel is assigned a direction (``x`` longitudinal, ``y`` lateral, ``z`` v
   and the vibration dose value VDV (same weighting);
 - the Sperling ride index Wz (vertical for z, lateral for y; none for x, which Sperling does not
   define), per consecutive 5 s window, the largest reported (GB/T 5599);
-- EN 12299 continuous comfort C_C (5 s moving r.m.s.: Wb for z, Wd for x and y), its maximum.
+- EN 12299 continuous comfort C_C (5 s moving r.m.s.: Wb for z, Wd for x and y), its maximum, and
+  for z the lower bound ``6 a_ZP95^Wb`` of the mean comfort index N_MV.
 
 With one channel in each of the three directions EN 12299's mean comfort index N_MV (simplified
 method) is computed; with only a vertical channel its lower bound ``6 a_ZP95^Wb`` and what is
@@ -60,6 +61,8 @@ def _channel_indices(record: Record, name: str, direction: str) -> dict:
                     "vdv_preferred": dose.vdv_preferred},
         "en12299": {"C_C_max": cc.value, "rating": cc.rating, "weighting": "Wb" if direction == "z" else "Wd"},
     }
+    if direction == "z":
+        out["en12299"]["N_MV_lower_bound"] = vertical_only_assessment(acc, fs).computed["N_MV_lower_bound"]
     if direction in SPERLING_DIRECTION:
         wz = sperling_index(acc, fs, SPERLING_DIRECTION[direction])
         out["sperling"] = {"Wz": wz.value, "mean": wz.mean, "rating": wz.rating, "grade": wz.grade,
@@ -95,4 +98,6 @@ def ride_indices(record: Record, directions: Mapping[str, str]) -> RideIndices:
         en = {"N_MV_lower_bound": part.computed["N_MV_lower_bound"], "a_ZP95_Wb": part.computed["a_ZP95_Wb"],
               "rating": part.ratings["N_MV_lower_bound"], "missing": part.missing,
               "channels": {"z": per_dir["z"][0]}}
+    else:
+        en = {"note": "N_MV needs one channel per direction x, y, z; each vertical channel has its lower bound"}
     return RideIndices(channels, en)

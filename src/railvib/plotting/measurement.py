@@ -138,3 +138,93 @@ def plot_transfer(
     ax_coh.set_xlim(freqs[0], f_max if f_max is not None else freqs[-1])
     fig.tight_layout()
     return fig
+
+
+def plot_transmissibility(tf, model=None, *, estimator: str = "H1", min_coherence: float = 0.8,
+                          f_max: float | None = None, title: str | None = None):
+    """Measured transmissibility |H| beside the model's, above the coherence, on one figure.
+
+    Parameters
+    ----------
+    tf
+        Dataset from :func:`railvib.measurement.transfer_function` (unit → carbody accelerations).
+    model
+        Dataset from :func:`railvib.evaluation.vehicle_response.transmissibility` (its
+        ``acceleration`` variable is drawn), optional.
+    min_coherence
+        Lines with at least this coherence are marked: where the estimate can be trusted.
+    """
+    freqs = np.asarray(tf["frequency"].values)
+    h = np.abs(tf[estimator].values)
+    coh = np.asarray(tf["coherence"].values)
+    fig = _figure(figsize=(8, 5.5))
+    ax_mag, ax_coh = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    ax_mag.plot(freqs, h, color="0.6", lw=0.8, label=f"measured {estimator}")
+    good = coh >= min_coherence
+    if np.any(good):
+        ax_mag.plot(freqs[good], h[good], "o", color="C0", ms=4, label=f"measured, coherence ≥ {min_coherence:g}")
+    if model is not None:
+        fm = np.asarray(model["frequency"].values)
+        ax_mag.plot(fm, np.abs(model["acceleration"].values), color="C3", lw=1.4,
+                    label=f"model ({model.attrs.get('unit', 'unit')} → carbody)")
+    ax_mag.set_yscale("log")
+    ax_mag.set_ylabel("|carbody / unit acceleration|")
+    ax_mag.grid(True, which="both", alpha=0.3)
+    ax_mag.legend(fontsize=8)
+    ax_mag.set_title(title or f"transmissibility {tf.attrs.get('input', 'input')} → {tf.attrs.get('output', 'output')}")
+    ax_coh.plot(freqs, coh, color="C2", lw=0.9)
+    ax_coh.axhline(min_coherence, color="0.5", lw=0.6, ls="--")
+    ax_coh.set_ylim(0, 1.05)
+    ax_coh.set_ylabel("coherence")
+    ax_coh.set_xlabel("frequency (Hz)")
+    ax_coh.grid(True, alpha=0.3)
+    ax_coh.set_xlim(freqs[0], f_max if f_max is not None else freqs[-1])
+    fig.tight_layout()
+    return fig
+
+
+def plot_identification(identified, *, title: str | None = None):
+    """First singular value (and its wheelset-filter correction) with the pole fit and the tones.
+
+    ``identified``: a :class:`railvib.measurement.identification.IdentifiedMode`.
+    """
+    ds = identified.spectrum
+    f = np.asarray(ds["frequency"].values)
+    lo, hi = identified.band
+    span = (f >= 0.5 * lo) & (f <= 1.5 * hi)
+    fig = _figure(figsize=(8, 4.5))
+    ax = fig.add_subplot()
+    ax.semilogy(f[span], ds["s1"].values[span], color="0.55", lw=0.8, label="s1 (FDD)")
+    if identified.speed_kmh is not None:
+        ax.semilogy(f[span], ds["corrected"].values[span], color="0.15", lw=0.9,
+                    label=f"s1 / wheelset filter ({identified.speed_kmh:g} km/h)")
+    used = ds["used"].values
+    ax.semilogy(f[used], ds["corrected"].values[used], ".", color="C0", ms=4, label="fitted lines")
+    ax.semilogy(f, ds["fit"].values, color="C3", lw=1.4,
+                label=f"pole fit: {identified.frequency_hz:.3f} Hz, ζ = {identified.damping_ratio:.3f}")
+    for t in identified.tones_hz:
+        if f[span][0] <= t <= f[span][-1]:
+            ax.axvline(t, color="C1", lw=0.7, ls=":")
+    ax.axvspan(lo, hi, color="C0", alpha=0.06, label="search band")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("PSD ((m/s²)²/Hz)")
+    ax.set_title(title or f"mode identification from {', '.join(identified.channels)}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_update(result, *, title: str | None = None):
+    """Model updating: identified spectrum and fit, with the model's mode before and after marked.
+
+    ``result``: a :class:`railvib.measurement.updating.UpdateResult`.
+    """
+    fig = plot_identification(result.identified, title=title)
+    ax = fig.axes[0]
+    ax.axvline(result.before.frequency_hz, color="C4", lw=1.0, ls="--",
+               label=f"model before: {result.before.frequency_hz:.3f} Hz")
+    ax.axvline(result.after.frequency_hz, color="C2", lw=1.0, ls="-",
+               label=f"model after: {result.after.frequency_hz:.3f} Hz")
+    ax.legend(fontsize=8)
+    return fig
