@@ -88,6 +88,7 @@ def ride_against_speed(
     Arguments as for :func:`railvib.ride.vehicle.ride`; warnings about clipped bands are joined in
     ``attrs["warnings"]``.
     """
+    positions = list(dict.fromkeys(positions))
     speeds = np.asarray(speeds_kmh, dtype=float)
     if speeds.ndim != 1 or speeds.size == 0:
         raise AnalysisError("speeds: expected at least one speed in km/h")

@@ -53,7 +53,7 @@ SAMPLES_PER_PERIOD = 10.0  # at the band's top, for the first-order hold of the 
 def output_name(position: str) -> str:
     """``carbody@12.5`` → ``acceleration:carbody@12.5``; a full acceleration output name passes through."""
     name = position if ":" in position else f"acceleration:{position}"
-    if not name.startswith("acceleration:"):
+    if name.split(":", 1)[0] not in ("acceleration", "acceleration.z"):
         raise ModelError(f"position {position!r}: ride indices need an acceleration, e.g. carbody@12.5 or "
                          "acceleration:bogie1")
     return name
@@ -241,6 +241,7 @@ def ride(
                             "(channel 'vertical')")
     choice = band_at_speed(tr, v, band_hz) if isinstance(tr, TrackSpectrum) else profile_band(tr, v, band_hz)
     band = choice.band_hz
+    positions = list(dict.fromkeys(positions))  # a position asked for twice is one position
     names = [output_name(p) for p in positions]
     if not names:
         raise ModelError("positions: expected at least one, e.g. carbody@12.5")
