@@ -72,3 +72,23 @@ def test_validation_messages(tmp_path):
         ModalData.load(tmp_path / "other.npz")
     with pytest.raises(SpecError, match="node_id=7"):
         d.node_index(7)
+
+
+def test_uff_units_dataset_converts_to_si(tmp_path):
+    pyuff = pytest.importorskip("pyuff")
+    data = sample(damping=False)
+    path = write_uff(data, tmp_path / "si.uff")
+    sets = pyuff.UFF(str(path)).read_sets()
+    assert sets[0]["type"] == 164 and sets[0]["length"] == 1.0
+    # the same modes in mm, t (force in N): length factor 1000, mass unit t = N s^2/mm
+    mm = tmp_path / "mm.uff"
+    sets[0] = pyuff.prepare_164(units_code=5, units_description="mm t", temp_mode=2, length=1000.0,
+                                force=1.0, temp=1.0, temp_offset=273.15)
+    for s in sets:
+        if s["type"] in (2411, 15):
+            s.update(x=s["x"] * 1000, y=s["y"] * 1000, z=s["z"] * 1000)
+        if s["type"] == 55:  # 1 m/sqrt(kg) = 1000 mm / sqrt(0.001 t)
+            for key in ("r1", "r2", "r3"):
+                s[key] = np.asarray(s[key]) * 1000.0 * np.sqrt(1000.0)
+    pyuff.UFF(str(mm)).write_sets(sets, mode="add")
+    assert_same(data, read_uff(mm), rtol=1e-5)

@@ -2,11 +2,13 @@
 
 Written: one nodes dataset (2411, or the older 15) with the node coordinates, then one dataset 55
 ("data at nodes", analysis type 2 = normal mode, 3 values per node = ux, uy, uz) per mode with the
-frequency, modal mass 1 and the viscous damping ratio; the mode's label is in ID line 2. Units are SI
-(m, Hz) and no units dataset (164) is written; a file from another program must be in SI too.
+frequency, modal mass 1 and the viscous damping ratio; the mode's label is in ID line 2. A units
+dataset 164 (SI, factors 1) comes first.
 
 Read: the first nodes dataset (2411 or 15) and every normal-mode dataset 55; nodes that are in no 55 set
-are dropped, and every 55 set must give the same nodes.
+are dropped, and every 55 set must give the same nodes. A units dataset 164 converts to SI: its factors
+divide file values into SI ones (length L, force F, so mass F/L), coordinates become x / L and
+mass-normalised shapes φ · sqrt(F / L) / L; without a 164 dataset the file must be SI.
 """
 
 from __future__ import annotations
@@ -37,7 +39,9 @@ def write_uff(data: ModalData, path: str | Path, nodes_dataset: int = 2411) -> P
         path.unlink()
     ids = data.node_ids.astype(int)
     prepare = pyuff.prepare_2411 if nodes_dataset == 2411 else pyuff.prepare_15
-    sets = [prepare(node_nums=ids, def_cs=np.zeros(ids.size, int), disp_cs=np.zeros(ids.size, int),
+    sets = [pyuff.prepare_164(units_code=1, units_description="SI", temp_mode=2, length=1.0, force=1.0,
+                              temp=1.0, temp_offset=273.15)]
+    sets += [prepare(node_nums=ids, def_cs=np.zeros(ids.size, int), disp_cs=np.zeros(ids.size, int),
                     color=np.zeros(ids.size, int), x=data.node_xyz[:, 0], y=data.node_xyz[:, 1],
                     z=data.node_xyz[:, 2])]
     zeta = np.zeros(data.n_modes) if data.damping_ratio is None else data.damping_ratio
@@ -86,5 +90,10 @@ def read_uff(path: str | Path) -> ModalData:
         labels.append(label if label and label != "NONE" else f"mode {k + 1}")
     rows = np.array([where[int(n)] for n in ids], dtype=int)
     zeta_arr = np.asarray(zeta)
-    return ModalData(np.asarray(freqs), labels, ids, xyz_all[rows], shapes,
-                     zeta_arr if np.any(zeta_arr > 0) else None)
+    units = next((s for s in sets if s.get("type") == 164), None)
+    length, force = (1.0, 1.0) if units is None else (float(units["length"]), float(units["force"]))
+    if not (np.isfinite(length) and length > 0 and np.isfinite(force) and force > 0):
+        raise SpecError(f"UFF: file={path.name!r} units dataset 164 has length={length}, force={force}, "
+                        "expected positive conversion factors")
+    return ModalData(np.asarray(freqs), labels, ids, xyz_all[rows] / length,
+                     shapes * np.sqrt(force / length) / length, zeta_arr if np.any(zeta_arr > 0) else None)
