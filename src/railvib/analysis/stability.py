@@ -6,6 +6,10 @@ oscillating roots (Im λ > 0) the least damping ratio ζ = −Re λ/|λ| tells s
 (hunting) speed is the lowest V where it crosses zero from above, found by bisection (Brent) between
 the sweep's speeds and reported with the mode's frequency Im λ/2π and label (the body and DOF with
 the largest kinetic-energy share, as :func:`railvib.analysis.modes.modal_analysis` labels modes).
+Only lateral modes are searched (kinetic energy mostly in lateral, roll, yaw, lateral-bending and
+torsion DOFs; all modes if there are none): in a laterally symmetric vehicle the vertical-plane
+modes do not see the contact, so their damping does not change with speed and says nothing of
+hunting.
 Overdamped roots (the dampers' relaxations) are not modes and are left out; a mode counts as
 unstable when ζ < −:data:`ZETA_TOL` (an undamped mode's roundoff is not instability).
 """
@@ -35,10 +39,24 @@ def _check_speed(speed: float) -> float:
     return float(speed)
 
 
-def eigen(vehicle, speed: float, vectors: bool = False):
-    """Eigenvalues (and right eigenvectors) of the first-order matrix at ``speed`` (m/s)."""
-    a = vehicle.system(_check_speed(speed)).state_matrix()
-    return np.linalg.eig(a) if vectors else np.linalg.eigvals(a)
+LATERAL_MOTIONS = ("lateral", "roll", "yaw")
+
+
+def _is_lateral(motion: str) -> bool:
+    return motion in LATERAL_MOTIONS or motion.startswith(("lateral", "torsion"))
+
+
+def eigen(vehicle, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of the first-order matrix at ``speed`` (m/s) and each root's lateral energy share
+    (kinetic energy in the lateral, roll, yaw, lateral-bending and torsion DOFs over the total)."""
+    system = vehicle.system(_check_speed(speed))
+    lam, vec = np.linalg.eig(system.state_matrix())
+    ns = system.n_second
+    mass = np.diag(system.m)[:ns]
+    e = np.abs(vec[:ns]) ** 2 * mass[:, None]
+    lat = np.array([_is_lateral(m) for m in system.dof_motion[:ns]])
+    total = e.sum(axis=0)
+    return lam, np.where(total > 0, e[lat].sum(axis=0) / np.where(total > 0, total, 1.0), 0.0)
 
 
 def _oscillating(lam: np.ndarray) -> np.ndarray:
@@ -46,18 +64,22 @@ def _oscillating(lam: np.ndarray) -> np.ndarray:
     return (lam.imag > 1e-9 * np.maximum(np.abs(lam), 1.0)) & (f >= HUNTING_BAND_HZ[0]) & (f <= HUNTING_BAND_HZ[1])
 
 
-def least_damped(lam: np.ndarray) -> int:
-    """Index of the oscillating root with the least damping ratio."""
-    osc = np.flatnonzero(_oscillating(lam))
-    if osc.size == 0:
+def least_damped(lam: np.ndarray, lateral_share: np.ndarray | None = None) -> int:
+    """Index of the least damped oscillating root, among the lateral ones (share > 1/2) when any."""
+    osc = _oscillating(lam)
+    if lateral_share is not None and np.any(osc & (lateral_share > 0.5)):
+        osc &= lateral_share > 0.5
+    idx = np.flatnonzero(osc)
+    if idx.size == 0:
         raise AnalysisError("stability: no oscillating root in the hunting band")
-    zeta = -lam[osc].real / np.abs(lam[osc])
-    return int(osc[np.argmin(zeta)])
+    zeta = -lam[idx].real / np.abs(lam[idx])
+    return int(idx[np.argmin(zeta)])
 
 
 def least_damping_ratio(vehicle, speed: float) -> float:
-    lam = eigen(vehicle, speed)
-    i = least_damped(lam)
+    """Damping ratio of the least damped lateral mode at ``speed`` (m/s)."""
+    lam, share = eigen(vehicle, speed)
+    i = least_damped(lam, share)
     return float(-lam[i].real / abs(lam[i]))
 
 
@@ -67,11 +89,14 @@ def modes_at_speed(vehicle, speed: float) -> Modes:
 
 
 def _mode_label(vehicle, speed: float) -> tuple[str, float]:
+    """Label and damped frequency of the least damped lateral mode at ``speed`` (m/s)."""
+    lam, share = eigen(vehicle, speed)
+    target = lam[least_damped(lam, share)]
     modes = modes_at_speed(vehicle, speed)
-    osc = np.flatnonzero((modes.data["damped_frequency_hz"].values >= HUNTING_BAND_HZ[0])
-                         & (modes.data["damped_frequency_hz"].values <= HUNTING_BAND_HZ[1]))
-    i = osc[np.argmin(modes.damping_ratio[osc])]
-    return modes.labels[i], float(modes.data["damped_frequency_hz"].values[i])
+    wn = 2 * np.pi * modes.frequency_hz
+    mode_lam = -modes.damping_ratio * wn + 2j * np.pi * modes.data["damped_frequency_hz"].values
+    i = int(np.argmin(np.abs(mode_lam - target)))
+    return modes.labels[i], float(target.imag / (2 * np.pi))
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,8 +152,10 @@ def stability(vehicle, speeds_kmh: Sequence[float], refine: bool = True) -> Stab
     if v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0):
         raise AnalysisError(f"speeds={list(v)} km/h: expected at least one speed, all > 0")
     v = np.unique(v)
-    lam = np.stack([np.sort_complex(eigen(vehicle, s / 3.6)) for s in v])
-    idx = [least_damped(row) for row in lam]
+    roots = [eigen(vehicle, s / 3.6) for s in v]
+    order = [np.lexsort((r[0].imag, r[0].real)) for r in roots]  # as np.sort_complex
+    lam = np.stack([r[0][o] for r, o in zip(roots, order)])
+    idx = [least_damped(r[0][o], r[1][o]) for r, o in zip(roots, order)]
     zeta = np.array([-row[i].real / abs(row[i]) for row, i in zip(lam, idx)])
     freq = np.array([row[i].imag / (2 * np.pi) for row, i in zip(lam, idx)])
     crit = None
