@@ -160,3 +160,26 @@ def test_fe_carbody_without_flexible_coupling_reproduces_the_rigid_one(crh, tmp_
     np.testing.assert_allclose(mf.frequency_hz[keep], mr.frequency_hz, rtol=1e-10)
     np.testing.assert_allclose(mf.damping_ratio[keep], mr.damping_ratio, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(np.sort(mf.frequency_hz[flex]), np.sort(beam_basis(crh).frequencies_hz), rtol=1e-9)
+
+
+def test_fe_modes_at_interface_nodes_reproduce_the_3d_beam(crh, tmp_path):
+    """Vertical, lateral bending and torsion given as FE-style data at the attachment nodes (node matching,
+    file frame x from the front end) give the beam route's modes: the 3D FE route and its conventions."""
+    basis = beam_basis(crh)
+    v = vehicle3d(crh)
+    L, hc = crh.carbody.length, crh.carbody3d.cg_height
+    pts = {tuple(np.round(p.r, 9)) for el in v.model.elements + v.model.branches for p in (el.a, el.b)
+           if p is not None and p.body == "carbody"}
+    for xb in (crh.bogies.centre_half_distance, -crh.bogies.centre_half_distance):  # anti-roll bar sections
+        pts |= {(xb, 1.0, 0.0), (xb, -1.0, 0.0)}
+    r = np.array(sorted(pts))
+    mirror = np.array([-1.0, 1.0, 1.0])
+    shapes = np.stack([mirror[:, None] * basis.shape(ri) for ri in r]) / np.sqrt(basis.modal_mass)
+    xyz = np.array([L / 2, 0.0, hc]) + mirror * r
+    ModalData(basis.frequencies_hz, np.array(basis.labels), np.arange(1, len(r) + 1), xyz, shapes).save(tmp_path / "m.npz")
+    fe = with_values(crh, {"carbody3d.flexibility": "file", "carbody3d.modal_file": str(tmp_path / "m.npz"),
+                           "carbody3d.modal_file_cg": [L / 2, 0.0, hc]})
+    ma, mb = (modal_analysis(vehicle3d(s).system(300 / 3.6)) for s in (crh, fe))
+    np.testing.assert_allclose(mb.frequency_hz, ma.frequency_hz, rtol=1e-10)
+    np.testing.assert_allclose(mb.damping_ratio, ma.damping_ratio, rtol=1e-8, atol=1e-12)
+    assert "carbody torsion 1" in mb.labels and "carbody lateral bending 1" in mb.labels

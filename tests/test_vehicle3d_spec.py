@@ -81,3 +81,8 @@ def test_cli_bad_input_exit_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("railvib: error: ") and "\n" not in err
+
+
+def test_fe_modes_of_a_3d_vehicle_come_from_carbody3d(crh):
+    with pytest.raises(SpecError, match=r"carbody\.modes='shell': the 3D model takes FE carbody modes"):
+        with_value(crh, "carbody.modes", "shell")

@@ -91,24 +91,26 @@ def beam_basis(spec) -> ModalBasis | None:
 
 
 def file_basis(spec, base_dir=None) -> ModalBasis | None:
-    """FE modes of the carbody from ``carbody3d.modal_file`` (railvib.fe.modal_data)."""
+    """FE modes of the carbody from ``carbody3d.modal_file`` (any file
+    :func:`railvib.fe.vehicle_modes.load_modal_file` reads), at nodes within ``modal_tolerance`` of every
+    attachment point (or along x for line data, ``modal_interpolate = 'x'``)."""
     from pathlib import Path
 
     from railvib.fe.basis import modal_basis
-    from railvib.fe.modal_data import ModalData
+    from railvib.fe.vehicle_modes import load_modal_file
 
     c3 = spec.carbody3d
     path = Path(c3.modal_file)
     if base_dir is not None and not path.is_absolute():
         path = Path(base_dir) / path
-    data = ModalData.load(path)
+    data = load_modal_file(path)
     if c3.modal_file_modes:
         if c3.modal_file_modes > data.n_modes:
             raise SpecError(f"carbody3d.modal_file_modes={c3.modal_file_modes}: the file has {data.n_modes} modes")
         data = data.select_modes(np.arange(c3.modal_file_modes))
     zeta = spec.carbody.damping_ratio if spec.carbody.damping_ratio is not None else 0.02
-    return modal_basis(data, c3.modal_file_cg, damping_ratio=zeta, interpolate=c3.modal_interpolate or None,
-                       modal_mass=spec.carbody.mass)
+    return modal_basis(data, c3.modal_file_cg, damping_ratio=zeta, tol=c3.modal_tolerance,
+                       interpolate=c3.modal_interpolate or None, modal_mass=spec.carbody.mass)
 
 
 def carbody_basis(spec, base_dir=None) -> ModalBasis | None:

@@ -56,6 +56,8 @@ class Carbody3DSpec:
                                            doc="centre of gravity in the modal file's frame (x from front, y, z)")
     modal_file_modes: int = key(default=0, doc="keep the first N modes of the file (0: all)")
     modal_interpolate: str = key(default="", doc="'' (points must be nodes) or 'x' (line data, spline in x)")
+    modal_tolerance: float = key(default=0.01, unit="m", check="nonnegative",
+                                 doc="largest distance of an attachment point from its modal-data node")
 
     def validate(self, path: str) -> None:
         p = f"{path}." if path else ""
@@ -223,6 +225,10 @@ class Vehicle3DSpec(VehicleSpec):
         n = self.carbody.flexible_modes + self.carbody3d.lateral_modes + self.carbody3d.torsion_modes
         if self.carbody3d.flexibility == "beam" and n > MAX_FLEXIBLE_MODES:
             raise SpecError(f"carbody3d: {n} beam modes in all (vertical, lateral, torsion); at most {MAX_FLEXIBLE_MODES}")
+        modes = getattr(self.carbody, "modes", "analytic")
+        if modes != "analytic" and self.carbody3d.flexibility == "beam":
+            raise SpecError(f"carbody.modes={modes!r}: the 3D model takes FE carbody modes from "
+                            "carbody3d.flexibility = 'file' (carbody3d.modal_file); with the 3D beam keep 'analytic'")
         if self.yaw_dampers is not None and self.yaw_dampers.series_stiffness is None:
             raise SpecError("yaw_dampers.series_stiffness: required key is missing (N/m); a yaw damper is a series "
                             "spring-damper (its end stiffness sets hunting)")
