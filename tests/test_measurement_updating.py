@@ -29,8 +29,20 @@ def test_identify_sdof_frequency_and_damping():
     ident = identify_mode(rec, ["carbody_a", "carbody_b"], (6.0, 10.0), segment_duration=8.0, tones=())
     assert ident.frequency_hz == pytest.approx(8.0, rel=0.003)
     assert ident.damping_ratio == pytest.approx(0.03, rel=0.15)
-    assert ident.half_power_damping == pytest.approx(0.03, rel=0.3)
     assert ident.fit_rms_db < 1.0
+
+
+def test_window_kernel_removes_the_resolution_bias_of_damping():
+    """0.25 Hz lines across a 0.48 Hz half-power band: the half-power width reads ζ ~35 % high, the fit
+    with the Hann kernel is unbiased (mean of three records within 5 %)."""
+    fits, half = [], []
+    for seed in range(3):
+        ident = identify_mode(sdof_record(seed=seed), ["carbody_a"], (6.0, 10.0), segment_duration=4.0, tones=())
+        assert ident.frequency_hz == pytest.approx(8.0, rel=0.004)
+        fits.append(ident.damping_ratio)
+        half.append(ident.half_power_damping)
+    assert np.mean(fits) == pytest.approx(0.03, rel=0.05)
+    assert np.mean(half) > 1.2 * 0.03
 
 
 def test_tones_near_the_peak_are_found_and_removed():
@@ -64,14 +76,17 @@ def test_fit_parameter_recovers_a_model_target(emu):
 def test_update_recovers_a_known_bending_stiffness(emu):
     """A carbody 10 % softer than the file: the generated record's bending mode gives EI within 2 %.
 
-    120 s: over seeds 0-5 the EI error is at most 0.9 % (60 s: 1.8 %, 300 s: 0.7 %).
+    120 s: over seeds 0-5 the EI error is at most 0.8 % (60 s: 1.6 %, 300 s: 0.9 %), the damping
+    ratio within 7 % of the model's 0.037.
     """
     true = with_value(emu, "carbody.bending_stiffness", 0.9 * emu.carbody.bending_stiffness)
     rec = field_test_record(true, duration=120.0, seed=0, carbody_x=(18.0, 12.5))
     result = update_bending_stiffness(rec, emu)
     assert result.before.value == emu.carbody.bending_stiffness
     assert result.after.value == pytest.approx(true.carbody.bending_stiffness, rel=0.02)
-    assert result.identified.frequency_hz == pytest.approx(model_mode(true).frequency_hz, rel=0.01)
+    truth = model_mode(true)
+    assert result.identified.frequency_hz == pytest.approx(truth.frequency_hz, rel=0.01)
+    assert result.identified.damping_ratio == pytest.approx(truth.damping_ratio, rel=0.15)
     assert abs(result.before.frequency_hz / result.identified.frequency_hz - 1) > 0.03
     assert result.after.frequency_hz == pytest.approx(result.identified.frequency_hz, rel=1e-3)
     assert result.identified.tones_hz and min(abs(np.array(result.identified.tones_hz) - 10.0)) < 0.01

@@ -19,9 +19,12 @@ input is measured. The method, in the order applied (:func:`identify_mode`):
    ``filter_floor`` are left out.
 4. **Peak picking** of the largest line in ``band``, with the half-power (−3 dB) bandwidth giving a
    first damping ratio ``ζ ≈ (f2 − f1) / (2 f_peak)``.
-5. **Pole fit** on ``±fit_width`` around the peak: ``ln s1(f) = P(f) − ln |f_n² − f² + 2iζ f_n f|²``
-   with ``P`` a quadratic in ``f`` (absorbing the smooth input spectrum and neighbouring modes),
-   linear in ``P`` and solved for ``(f_n, ζ)`` by least squares. ``f_n`` is the modulus of the pole
+5. **Pole fit** on ``±fit_width`` around the peak: ``ln s1(f) = P(f) + ln K * |f_n² − f² + 2iζ f_n f|⁻²``
+   with ``P`` a quadratic in ``f`` (absorbing the smooth input spectrum and neighbouring modes) and
+   ``K *`` the average over the Hann window's power kernel (:func:`window_kernel`), which a Welch
+   line applies to the true PSD: without it a resonance a few lines wide reads too broad (about
+   +15 % damping at ζ = 0.037, 10 Hz, 4 s segments). Linear in ``P``, solved for ``(f_n, ζ)`` by
+   least squares. ``f_n`` is the modulus of the pole
    (``|λ| / 2π``), the quantity :func:`railvib.analysis.modes.modal_analysis` reports as
    ``frequency_hz``.
 """
@@ -163,22 +166,46 @@ def _half_power(f: np.ndarray, g: np.ndarray, k: int) -> float:
     return float(f2 - f1)
 
 
-def _pole_fit(f: np.ndarray, g: np.ndarray, f_peak: float, zeta0: float, lo: float, hi: float):
+def window_kernel(n_taps_per_line: int = 8, half_width: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets (lines) and weights of the Hann window's power kernel ``|W(δ)|²`` (weights sum to 1).
+
+    A Welch PSD line is the true PSD averaged with these weights about its frequency; a resonance
+    only a few lines wide is broadened by it (its damping read too high) unless the fit includes it.
+    """
+    n = 256
+    w = sig.get_window("hann", n)
+    pad = n * n_taps_per_line
+    kernel = np.abs(np.fft.fft(w, pad)) ** 2
+    delta = np.fft.fftfreq(pad, 1.0 / n)  # in lines
+    keep = np.abs(delta) <= half_width
+    order = np.argsort(delta[keep])
+    weights = kernel[keep][order]
+    return delta[keep][order], weights / weights.sum()
+
+
+def _smoothed_pole(f: np.ndarray, fn: float, z: float, df: float, kernel) -> np.ndarray:
+    """``1 / |f_n² − f² + 2iζ f_n f|²`` averaged over the window kernel at each line ``f``."""
+    delta, weights = kernel
+    ff = f[:, None] + delta[None, :] * df
+    return (weights[None, :] / ((fn**2 - ff**2) ** 2 + (2 * z * fn * ff) ** 2)).sum(axis=1)
+
+
+def _pole_fit(f: np.ndarray, g: np.ndarray, f_peak: float, zeta0: float, lo: float, hi: float, df: float):
     lg = np.log(g)
     u = (f - f_peak) / f_peak
     basis = np.column_stack([np.ones_like(u), u, u**2])
+    kernel = window_kernel()
 
-    def residual(p):
-        fn, z = p
-        r = lg + np.log((fn**2 - f**2) ** 2 + (2 * z * fn * f) ** 2)
+    def parts(p):
+        r = lg - np.log(_smoothed_pole(f, p[0], p[1], df, kernel))
         c, *_ = np.linalg.lstsq(basis, r, rcond=None)
-        return r - basis @ c
+        return r - basis @ c, c
 
-    sol = so.least_squares(residual, [f_peak, zeta0], bounds=([lo, 1e-4], [hi, 0.5]), x_scale=[f_peak, 0.01])
+    sol = so.least_squares(lambda p: parts(p)[0], [f_peak, zeta0], bounds=([lo, 1e-4], [hi, 0.5]),
+                           x_scale=[f_peak, 0.01])
     fn, z = sol.x
-    r = lg + np.log((fn**2 - f**2) ** 2 + (2 * z * fn * f) ** 2)
-    c, *_ = np.linalg.lstsq(basis, r, rcond=None)
-    return float(fn), float(z), sol.fun, c
+    res, c = parts(sol.x)
+    return float(fn), float(z), res, c
 
 
 def identify_mode(
@@ -258,15 +285,15 @@ def identify_mode(
         raise AnalysisError(f"fit band ({f_lo:.3g}, {f_hi:.3g}) Hz holds {np.count_nonzero(sel)} usable lines; "
                             "expected at least 6 (use longer segments or a wider fit_width)")
     zeta0 = float(np.clip(zeta_hp, 0.005, 0.2)) if np.isfinite(zeta_hp) else 0.03
-    fn, zeta, res, coef = _pole_fit(f[sel], corrected[sel], f_peak, zeta0, f_lo, f_hi)
+    fn, zeta, res, coef = _pole_fit(f[sel], corrected[sel], f_peak, zeta0, f_lo, f_hi, df)
     if fn <= f_lo * (1 + 1e-6) or fn >= f_hi * (1 - 1e-6):
         raise AnalysisError(f"pole fit: f_n={fn:.4g} Hz ran to the edge of the fit band ({f_lo:.4g}, {f_hi:.4g}) Hz; "
                             "expected a resonance inside it (check the band and the channels)")
     fit = np.full(f.size, np.nan)
     inside = (f >= f_lo) & (f <= f_hi)
     u = (f[inside] - f_peak) / f_peak
-    fit[inside] = np.exp(coef[0] + coef[1] * u + coef[2] * u**2) / (
-        (fn**2 - f[inside] ** 2) ** 2 + (2 * zeta * fn * f[inside]) ** 2)
+    fit[inside] = np.exp(coef[0] + coef[1] * u + coef[2] * u**2) * _smoothed_pole(
+        f[inside], fn, zeta, df, window_kernel())
     ds = xr.Dataset(
         {"s1": ("frequency", s1, {"units": "(m/s^2)^2/Hz", "long_name": "first singular value"}),
          "corrected": ("frequency", corrected, {"units": "(m/s^2)^2/Hz"}),
