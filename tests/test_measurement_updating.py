@@ -107,3 +107,12 @@ def test_bad_input(emu):
     other = Record.from_arrays({"unit": rec.values("carbody_a")}, rec.sample_rate)
     with pytest.raises(SpecError, match="carbody"):
         update_bending_stiffness(other, emu)
+
+
+def test_mode_near_a_wheelset_filter_zero_warns(emu):
+    """EI × 1.1 puts bending 1 at 10.9 Hz, near the 11.9 Hz zero of the wheelset filter at 300 km/h."""
+    stiff = with_value(emu, "carbody.bending_stiffness", 1.1 * emu.carbody.bending_stiffness)
+    rec = field_test_record(stiff, duration=60.0, seed=0, carbody_x=12.5)
+    with pytest.warns(UserWarning, match="zero of the wheelset filter"):
+        result = update_bending_stiffness(rec, emu)
+    assert result.identified.filter_at_mode < 0.1

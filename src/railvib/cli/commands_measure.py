@@ -103,16 +103,28 @@ def register(sub) -> None:
 
 # -- helpers ------------------------------------------------------------------------------------------
 def load(args):
-    """The record named on the command line; warnings printed as one line each on stderr."""
+    """The record named on the command line."""
     from railvib.measurement import read_record
 
     time_column = None if str(args.time_column).lower() == "none" else args.time_column
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        record = read_record(args.file, sample_rate=args.sample_rate, time_column=time_column)
-    for w in caught:
-        print(f"railvib: warning: {w.message}", file=sys.stderr)
-    return record
+    return read_record(args.file, sample_rate=args.sample_rate, time_column=time_column)
+
+
+def _warnings_to_stderr(func):
+    """Run a command with its warnings printed as ``railvib: warning: ...`` lines on stderr."""
+    import functools
+
+    @functools.wraps(func)
+    def run(args):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                return func(args)
+            finally:
+                for w in caught:
+                    print(f"railvib: warning: {w.message}", file=sys.stderr)
+
+    return run
 
 
 def _vehicle(args):
@@ -147,6 +159,7 @@ def _complex(values) -> dict:
 
 
 # -- commands -----------------------------------------------------------------------------------------
+@_warnings_to_stderr
 def cmd_spectrum(args) -> int:
     from railvib.measurement import amplitude_spectrum, find_harmonic_families, find_peaks
 
@@ -194,6 +207,7 @@ def _guess_unit(spec, channel: str, given: str | None) -> str:
     raise SpecError(f"--unit: channel '{channel}' names none of the units {names}; expected --unit NAME")
 
 
+@_warnings_to_stderr
 def cmd_transfer(args) -> int:
     from railvib.measurement import transfer_function
 
@@ -250,6 +264,7 @@ def cmd_transfer(args) -> int:
     return 0
 
 
+@_warnings_to_stderr
 def cmd_update(args) -> int:
     from railvib.measurement.updating import update_bending_stiffness
 
@@ -280,6 +295,7 @@ def cmd_update(args) -> int:
     return 0
 
 
+@_warnings_to_stderr
 def cmd_synth(args) -> int:
     from railvib.measurement.generator import field_test_record, write_field_record
 
@@ -306,6 +322,7 @@ def cmd_synth(args) -> int:
     return 0
 
 
+@_warnings_to_stderr
 def cmd_ride(args) -> int:
     from railvib.measurement.ride import ride_indices
 

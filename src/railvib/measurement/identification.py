@@ -31,6 +31,7 @@ input is measured. The method, in the order applied (:func:`identify_mode`):
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -43,6 +44,9 @@ from railvib.errors import AnalysisError
 from railvib.measurement.peaks import find_peaks
 from railvib.measurement.records import Record
 from railvib.measurement.spectra import amplitude_spectrum
+
+#: Below this wheelset-filter value at the identified frequency the track hardly excites the mode: warn.
+FILTER_WARNING = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,6 +69,7 @@ class IdentifiedMode:
     fit_rms_db: float
     speed_kmh: float | None
     spectrum: xr.Dataset
+    filter_at_mode: float | None = None
 
     def to_dict(self) -> dict:
         """The JSON shape used by ``railvib measure update``."""
@@ -79,6 +84,7 @@ class IdentifiedMode:
             "tones_hz": list(self.tones_hz),
             "fit_rms_db": self.fit_rms_db,
             "wheelset_filter_speed_kmh": self.speed_kmh,
+            "wheelset_filter_at_mode": self.filter_at_mode,
             "method": "FDD (first singular value) + pole fit",
         }
 
@@ -289,6 +295,14 @@ def identify_mode(
     if fn <= f_lo * (1 + 1e-6) or fn >= f_hi * (1 - 1e-6):
         raise AnalysisError(f"pole fit: f_n={fn:.4g} Hz ran to the edge of the fit band ({f_lo:.4g}, {f_hi:.4g}) Hz; "
                             "expected a resonance inside it (check the band and the channels)")
+    h_mode = None
+    if speed_kmh is not None:
+        h_mode = float(wheelset_filter(np.array([fn]), wheelset_x, speed_kmh / 3.6)[0])
+        if h_mode < FILTER_WARNING:
+            warnings.warn(f"mode at {fn:.4g} Hz lies near a zero of the wheelset filter at {speed_kmh:g} km/h "
+                          f"(filter {h_mode:.2g} < {FILTER_WARNING:g}): the track barely excites it and the estimate "
+                          "may be biased by a few per cent; a record at another speed is better", UserWarning,
+                          stacklevel=2)
     fit = np.full(f.size, np.nan)
     inside = (f >= f_lo) & (f <= f_hi)
     u = (f[inside] - f_peak) / f_peak
@@ -306,5 +320,5 @@ def identify_mode(
         frequency_hz=fn, damping_ratio=zeta, peak_frequency_hz=f_peak, half_power_damping=float(zeta_hp),
         channels=tuple(channels), band=(lo, hi), fit_band=(float(f_lo), float(f_hi)), tones_hz=tones,
         fit_rms_db=float(10 / np.log(10) * np.sqrt(np.mean(res**2))),
-        speed_kmh=None if speed_kmh is None else float(speed_kmh), spectrum=ds,
+        speed_kmh=None if speed_kmh is None else float(speed_kmh), spectrum=ds, filter_at_mode=h_mode,
     )
