@@ -23,9 +23,11 @@ def crh():
 
 
 def _planar(spec):
-    """No longitudinal stiffness (which, through the heights, adds pitch stiffness the vertical model lacks)."""
+    """No longitudinal stiffness (which, through the heights, adds pitch stiffness the vertical model lacks)
+    and no gravity stiffness of the preload (in pitch; the vertical model has none)."""
     data = to_mapping(spec)
     data.pop("traction_rods")
+    data["gravity_stiffness"] = False
     data["primary3d"]["longitudinal_stiffness"] = 0.0
     data["secondary3d"]["longitudinal_stiffness"] = 0.0
     return from_mapping(Vehicle3DSpec, data)
@@ -183,3 +185,31 @@ def test_fe_modes_at_interface_nodes_reproduce_the_3d_beam(crh, tmp_path):
     np.testing.assert_allclose(mb.frequency_hz, ma.frequency_hz, rtol=1e-10)
     np.testing.assert_allclose(mb.damping_ratio, ma.damping_ratio, rtol=1e-8, atol=1e-12)
     assert "carbody torsion 1" in mb.labels and "carbody lateral bending 1" in mb.labels
+
+
+def test_gravity_stiffness_of_the_preload(crh):
+    """Carbody roll and pitch lose m_c g (h_cg − h_airspring); a bogie's roll loses the load above its
+    centre of gravity times the heights; the preloads balance the weights (lever rule = statics)."""
+    from railvib.analysis.static import static_deflections
+    from railvib.models.preload import static_preloads
+    from railvib.models.vertical import vertical_model
+
+    on, off = vehicle3d(crh), vehicle3d(with_values(crh, {"gravity_stiffness": False}))
+    dk = on.k - off.k
+    g, mc = 9.80665, crh.carbody.mass
+    hc, h2, hb, h1 = crh.carbody3d.cg_height, crh.secondary3d.height, crh.bogies3d.cg_height, 0.43
+    for dof in ("carbody.rx", "carbody.ry"):
+        i = on.dofs.index(dof)
+        assert dk[i, i] == pytest.approx(-mc * g * (hc - h2), rel=1e-12)
+    i = on.dofs.index("bogie1.rx")
+    on_boxes = mc * g / 2 + crh.bogies.mass * g
+    assert dk[i, i] == pytest.approx(-(mc * g / 2) * (h2 - hb) - on_boxes * (hb - h1), rel=1e-12)
+    np.testing.assert_allclose(dk, dk.T, atol=1e-6)
+    loads = static_preloads(crh)
+    statics = {d.element: d.force for d in static_deflections(vertical_model(crh))}
+    assert 2 * loads["secondary1l"] == pytest.approx(statics["secondary1"], rel=1e-9)
+    assert 2 * loads["primary1l"] == pytest.approx(statics["primary1"], rel=1e-9)
+    # roll modes get softer
+    f_on = modal_analysis(on.system(80.0)).frequency_hz
+    f_off = modal_analysis(off.system(80.0)).frequency_hz
+    assert f_on[0] < f_off[0]

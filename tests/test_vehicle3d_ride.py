@@ -49,6 +49,7 @@ def test_vertical_channel_reproduces_the_vertical_ride_route(crh):
         data.pop(name)
     data["primary3d"]["longitudinal_stiffness"] = 0.0
     data["secondary3d"]["longitudinal_stiffness"] = 0.0
+    data["gravity_stiffness"] = False  # its pitch part is 3D physics the vertical model lacks
     spec = from_mapping(Vehicle3DSpec, data)
     hc = spec.carbody3d.cg_height
     r3 = ride3d(spec, "german-low", 300.0, [f"carbody@{x},0,{hc}" for x in (3.75, 12.5)], channels=("wheelset",),

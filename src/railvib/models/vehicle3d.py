@@ -23,8 +23,9 @@ vertical values of ``primary`` halved), air springs per side (``secondary`` halv
 lateral and bump stops (linear about the running position: a gap means zero stiffness), anti-roll
 bars (roll of carbody against bogie, an added stiffness), lateral dampers (y) and yaw dampers (x) as
 Maxwell branches of the core (:class:`~railvib.core.elements.MaxwellBranch`: one internal state, the
-damper stroke, no mass); a damper without series stiffness is a plain parallel damper. Gravity
-stiffness of the preloaded suspension (roll of high bodies) is not included.
+damper stroke, no mass); a damper without series stiffness is a plain parallel damper. The static
+preload of the air springs and axle boxes adds its gravity stiffness to the bodies' roll and pitch
+(:mod:`railvib.models.preload`; ``gravity_stiffness = false`` leaves it out).
 
 ``plane="vertical"`` restrains the out-of-plane and longitudinal DOFs and the wheelsets (the yaw and
 lateral dampers then do nothing and are left out): what is left is the vertical model's DOFs (bounce,
@@ -45,6 +46,7 @@ from railvib.core.elements import DIRECTIONS, MaxwellBranch, PointForce, PointRe
 from railvib.core.system import Input, LinearSystem, Output
 from railvib.errors import AnalysisError, ModelError
 from railvib.models.carbody3d import carbody_basis
+from railvib.models.preload import geometric_stiffness, static_preloads
 from railvib.models.vertical import _equipment
 from railvib.spec.vehicle3d import Vehicle3DSpec
 
@@ -345,9 +347,12 @@ def vehicle3d(spec: Vehicle3DSpec, plane: str = "3d", base_dir=None) -> Vehicle3
             p[irx, track.index(f"crosslevel:{w + 1}")] = 1 / (2 * l0)
     m = t.T @ full.m @ t
     c0 = t.T @ full.c @ t
-    k = t.T @ full.k @ t
     nfor = len(full.inputs)
-    b0 = np.hstack([t.T @ full.b0, -t.T @ full.k @ p])
+    k_full = full.k
+    if spec.gravity_stiffness:
+        k_full = k_full + geometric_stiffness(model, static_preloads(spec))
+    k = t.T @ k_full @ t
+    b0 = np.hstack([t.T @ full.b0, -t.T @ k_full @ p])
     b1 = np.hstack([t.T @ full.b1, -t.T @ full.c @ p])
     # anti-roll bars: roll of the carbody section over the bogie against the bogie's roll
     for i, kphi in bars:

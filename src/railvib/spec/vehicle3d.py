@@ -219,6 +219,7 @@ class Vehicle3DSpec(VehicleSpec):
     lateral_dampers: SeriesDamperSpec | None = key(default=None, doc="secondary lateral dampers")
     lateral_stops: StopSpec | None = key(default=None, doc="secondary lateral stop per bogie")
     bump_stops: StopSpec | None = key(default=None, doc="secondary vertical bump stops, a pair per bogie")
+    gravity_stiffness: bool = key(default=True, doc="the suspension preload's gravity stiffness in roll and pitch")
 
     def validate(self, path: str) -> None:
         super().validate(path)
