@@ -205,3 +205,27 @@ def _fill(plan, model, aff_values, idx, values, reason, valid, ctx) -> None:
     for p, note in zip(idx, notes):
         if note:
             reason[p] = "; ".join(note)
+
+
+def evaluate_values(plan: Plan, values: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """Metric values (metrics, B) at arbitrary values (B, keys) of a plan whose keys are all affine.
+
+    For optimisers that ask for points one at a time or in small sets (the design advisor): no chunks,
+    no store, one affine model. A point that cannot be analysed gets NaN and a reason.
+    """
+    from railvib.errors import AnalysisError
+
+    if not all(plan.affine):
+        bad = [k for k, a in zip(plan.study.keys, plan.affine) if not a]
+        raise AnalysisError(f"evaluate_values: keys {bad} do not enter the model affinely; use run_sweep")
+    vals = np.atleast_2d(np.asarray(values, float))
+    model = _group_model(plan, {})
+    out = np.full((len(plan.study.metrics), len(vals)), np.nan)
+    reason = [""] * len(vals)
+    valid = np.ones(len(vals), bool)
+    ctx = _Context(plan.needs)
+    idx = np.arange(len(vals))
+    for b0 in range(0, len(vals), plan.study.batch_size):
+        sl = idx[b0:b0 + plan.study.batch_size]
+        _fill(plan, model, vals[sl], sl, out, reason, valid, ctx)
+    return out, reason

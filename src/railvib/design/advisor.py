@@ -1,0 +1,424 @@
+"""The suspension design advisor: mount stiffness and damping of one unit, per stage.
+
+1. Start from the rules of :mod:`railvib.design.absorber`: Den Hartog's tuning with the effective mass of
+   the first bending mode at the unit's (or its frame's) mounts, and the paper's suspension frequency a
+   little above the first bending frequency (both from the carbody's modes without the unit).
+2. Search numerically: a grid over the stage stiffnesses (and damping ratios for a single stage),
+   evaluated as one vectorised sweep (:func:`railvib.sweep.plan.evaluate_values`), then Nelder–Mead
+   from the best feasible grid point. A design is feasible when the unit's static deflection (static
+   stiffness, all stages) is within the limit and every rigid-base suspension frequency of the unit is
+   at least ``avoid_margin`` (relative) away from each excitation frequency to avoid.
+3. Objectives, each relative to the vehicle as given (1 = no change):
+
+   - ``carbody``: the mean of two band r.m.s. (0.5–100 Hz) of the carbody acceleration at the unit's
+     position: per newton of force on the unit (its own excitation, which soft mounts isolate) and per
+     metre of leading-wheelset motion (the track, which a tuned unit absorbs);
+   - ``unit``: the same two r.m.s. of the unit's own acceleration;
+   - ``ride``: the Wb-weighted r.m.s. acceleration of the carbody at the unit's position at the
+     vehicle's design speed on the ``german-low`` spectrum (:mod:`railvib.ride`).
+
+The recommendation is the best feasible design evaluated (starting points included), so it satisfies
+the constraints by construction.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+
+from railvib.design.absorber import AbsorberStart, effective_mass_ratio, mount_values, stage_frequency, starts
+from railvib.errors import AnalysisError, SpecError
+from railvib.spec.vehicle import VehicleSpec
+
+OBJECTIVES = ("carbody", "unit", "ride")
+BAND_HZ = (0.5, 100.0)
+FRF_POINTS = 300
+RIDE_TRACK = "german-low"
+ZETA_BOUNDS = (0.01, 0.5)
+DEFAULT_MAX_STATIC_DEFLECTION = 0.01
+DEFAULT_AVOID_MARGIN = 0.15
+
+
+@dataclass(frozen=True)
+class StageDesign:
+    """One stage of a unit's suspension (two mounts).
+
+    ``stage`` 1 carries the unit (on the carbody, or on its frame in two-stage isolation); 2 the frame on
+    the carbody. ``mass`` is what the stage carries; ``frequency_hz`` its rigid-base bounce frequency with
+    the dynamic stiffness; ``stiffness`` is static, per mount (N/m); ``damping`` per mount (N s/m).
+    """
+
+    stage: int
+    path: str
+    mass: float
+    dynamic_ratio: float
+    stiffness: float
+    damping: float
+    damping_ratio: float
+    frequency_hz: float
+
+    def to_dict(self) -> dict:
+        return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class Recommendation:
+    """The advisor's answer for one unit (see :func:`advise`); ``to_dict`` is the ``--json`` form."""
+
+    unit: str
+    objective: str
+    max_static_deflection: float
+    avoid_hz: tuple[float, ...]
+    avoid_margin: float
+    stages: tuple[StageDesign, ...]
+    current: tuple[StageDesign, ...]
+    objective_value: float
+    static_deflection: float
+    current_static_deflection: float
+    bending_hz: tuple[float, ...]
+    mass_ratio: float
+    start_points: tuple[dict, ...]
+    reasons: tuple[str, ...]
+    chart: dict = field(default_factory=dict, repr=False)  # stage -> Dataset over stiffness
+    evaluations: int = 0
+
+    def changes(self) -> dict[str, float]:
+        """Key paths and values that apply the recommendation to the vehicle."""
+        out = {}
+        for s in self.stages:
+            out[f"{s.path}.mount_stiffness"] = s.stiffness
+            out[f"{s.path}.mount_damping"] = s.damping
+        return out
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps({
+            "unit": self.unit, "objective": self.objective, "objective_value": self.objective_value,
+            "max_static_deflection": self.max_static_deflection, "static_deflection": self.static_deflection,
+            "current_static_deflection": self.current_static_deflection,
+            "avoid_hz": list(self.avoid_hz), "avoid_margin": self.avoid_margin,
+            "stages": [s.to_dict() for s in self.stages], "current": [s.to_dict() for s in self.current],
+            "bending_hz": list(self.bending_hz), "mass_ratio": self.mass_ratio,
+            "start_points": list(self.start_points), "reasons": list(self.reasons), "changes": self.changes(),
+        }, default=float))
+
+    def text(self) -> str:
+        lines = [(f"{self.unit}: {len(self.stages)}-stage suspension, objective {self.objective!r} "
+                 f"(relative to the vehicle as given)")]
+        for s, c in zip(self.stages, self.current):
+            lines.append(f"  stage {s.stage} ({s.path}, carries {s.mass:g} kg): k = {s.stiffness:.4g} N/m static "
+                         f"per mount, c = {s.damping:.4g} N s/m per mount (zeta {s.damping_ratio:.3f}), "
+                         f"suspension frequency {s.frequency_hz:.3g} Hz   [now k = {c.stiffness:.4g}, "
+                         f"c = {c.damping:.4g}, {c.frequency_hz:.3g} Hz]")
+        lines.append(f"  objective {self.objective_value:.3f} (vehicle as given: 1.000); static deflection "
+                     f"{self.static_deflection * 1e3:.2f} mm (limit {self.max_static_deflection * 1e3:.3g} mm)")
+        lines += [f"  - {r}" for r in self.reasons]
+        return "\n".join(lines)
+
+    def plot(self):
+        """The design chart (see :func:`railvib.plotting.design.plot_design`)."""
+        from railvib.plotting.design import plot_design
+
+        return plot_design(self)
+
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    spec: VehicleSpec
+    unit: str
+    stages: tuple[StageDesign, ...]  # the current design, which also fixes paths, masses, ratios
+    plan: object
+    n_objective: int
+    reference: np.ndarray
+    limit: float
+    avoid: tuple[float, ...]
+    margin: float
+    log_k_bounds: tuple[tuple[float, float], ...]
+
+    def values(self, x: np.ndarray) -> np.ndarray:
+        """Sweep key values (B, 2 per stage) from design vectors x (B, 2 per stage): log10 k, ζ."""
+        x = np.atleast_2d(x)
+        cols = []
+        for j, s in enumerate(self.stages):
+            k = 10.0 ** x[:, 2 * j]
+            c = x[:, 2 * j + 1] * np.sqrt(2 * k * s.dynamic_ratio * s.mass)
+            cols += [k, c]
+        return np.stack(cols, axis=1)
+
+    def frequencies(self, x: np.ndarray) -> np.ndarray:
+        """Rigid-base suspension frequencies (B, stages) of the unit."""
+        x = np.atleast_2d(x)
+        k = 10.0 ** x[:, 0::2] * 2 * np.array([s.dynamic_ratio for s in self.stages])
+        if len(self.stages) == 1:
+            return np.sqrt(k / self.stages[0].mass) / (2 * np.pi)
+        m1, m2 = self.stages[0].mass, self.stages[1].mass - self.stages[0].mass
+        k1, k2 = k[:, 0], k[:, 1]
+        # eigenvalues of [[k1, -k1], [-k1, k1 + k2]] against diag(m1, m2)
+        tr = k1 / m1 + (k1 + k2) / m2
+        det = k1 * k2 / (m1 * m2)
+        disc = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
+        return np.sqrt(np.stack([tr / 2 - disc, tr / 2 + disc], axis=1)) / (2 * np.pi)
+
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Objective (B,), static deflection (B,) and feasibility (B,) of design vectors x."""
+        from railvib.sweep.plan import evaluate_values
+
+        vals, _ = evaluate_values(self.plan, self.values(x))
+        obj = np.mean(vals[:self.n_objective] / self.reference[:, None], axis=0)
+        defl = vals[self.n_objective]
+        f = self.frequencies(x)
+        clear = np.ones(len(obj), bool)
+        for fa in self.avoid:
+            clear &= np.all(np.abs(f - fa) >= self.margin * fa, axis=1)
+        feasible = np.isfinite(obj) & (defl <= self.limit) & clear
+        return obj, defl, feasible
+
+    def design(self, x: np.ndarray) -> tuple[StageDesign, ...]:
+        vals = self.values(x)[0]
+        return tuple(StageDesign(s.stage, s.path, s.mass, s.dynamic_ratio, float(vals[2 * j]), float(vals[2 * j + 1]),
+                                 float(x[2 * j + 1]), stage_frequency(vals[2 * j], s.mass, s.dynamic_ratio))
+                     for j, s in enumerate(self.stages))
+
+
+def _current_stages(spec: VehicleSpec, unit: str) -> tuple[StageDesign, ...]:
+    eq = spec.unit(unit)
+
+    def stage(n, path, mass, k, c, r):
+        zeta = c / np.sqrt(2 * k * r * mass)
+        return StageDesign(n, path, mass, r, k, c, float(zeta), stage_frequency(k, mass, r))
+
+    s1 = stage(1, f"equipment.{unit}", eq.mass, eq.mount_stiffness, eq.mount_damping, eq.dynamic_stiffness_ratio)
+    if eq.frame is None:
+        return (s1,)
+    fr = eq.frame
+    s2 = stage(2, f"equipment.{unit}.frame", eq.mass + fr.mass, fr.mount_stiffness, fr.mount_damping,
+               fr.dynamic_stiffness_ratio)
+    return s1, s2
+
+
+def _metrics(spec: VehicleSpec, unit: str, objective: str):
+    from railvib.sweep.metrics import FrfRms, StaticDeflection
+    from railvib.sweep.ride_metric import RideIndex
+
+    x = spec.unit(unit).position
+    car = f"acceleration:carbody@{x:.9g}"
+    if objective == "carbody":
+        objs = (FrfRms("carbody_unit_force", f"force:{unit}", car, BAND_HZ, FRF_POINTS),
+                FrfRms("carbody_track", "wheelset:1", car, BAND_HZ, FRF_POINTS))
+    elif objective == "unit":
+        objs = (FrfRms("unit_unit_force", f"force:{unit}", f"acceleration:{unit}", BAND_HZ, FRF_POINTS),
+                FrfRms("unit_track", "wheelset:1", f"acceleration:{unit}", BAND_HZ, FRF_POINTS))
+    else:
+        objs = (RideIndex("ride_wb", f"carbody@{x:.9g}", spec.design_speed, RIDE_TRACK, "rms_wb", None, 300),)
+    return objs + (StaticDeflection("static_deflection", unit, "total"),)
+
+
+def bending_frequencies(spec: VehicleSpec, unit: str) -> tuple[tuple[float, ...], object]:
+    """Carbody bending frequencies (Hz) of the vehicle without ``unit``, and that vehicle's system."""
+    from railvib.analysis.modes import modal_analysis
+    from railvib.models.vertical import vertical_system
+
+    bare = spec.replace(equipment=tuple(e for e in spec.equipment if e.name != unit))
+    system = vertical_system(bare)
+    modes = modal_analysis(system)
+    labels = modes.labels
+    out = []
+    for n in range(1, spec.carbody.flexible_modes + 1):
+        lab = f"carbody bending {n}"
+        if lab in labels:
+            out.append(float(modes.frequency_hz[labels.index(lab)]))
+    if not out:
+        raise AnalysisError(f"vehicle {spec.name!r}: the carbody has no bending modes (flexible_modes = 0); "
+                            "the advisor tunes against them")
+    return tuple(out), system
+
+
+def advise(spec: VehicleSpec, unit: str, *, objective: str = "carbody",
+           max_static_deflection: float = DEFAULT_MAX_STATIC_DEFLECTION, avoid_hz=(),
+           avoid_margin: float = DEFAULT_AVOID_MARGIN, grid: int = 32) -> Recommendation:
+    """Recommend mount stiffness and damping of ``unit`` (per stage) for ``objective`` (see module notes).
+
+    Parameters
+    ----------
+    spec
+        The vehicle.
+    unit
+        The unit's name.
+    objective
+        ``"carbody"``, ``"unit"`` or ``"ride"``.
+    max_static_deflection
+        Largest static deflection of the unit on its mounts (m, all stages together).
+    avoid_hz
+        Excitation frequencies (Hz) the unit's suspension frequencies must stay clear of.
+    avoid_margin
+        Relative clearance from each of them (0.15: ±15 %).
+    grid
+        Stiffness values per stage in the first search.
+    """
+    from scipy.optimize import minimize
+
+    from railvib.sweep.plan import evaluate_values, make_plan
+    from railvib.sweep.study import Study
+
+    if objective not in OBJECTIVES:
+        raise SpecError(f"objective={objective!r}: expected one of {', '.join(OBJECTIVES)}")
+    if not (np.isfinite(max_static_deflection) and max_static_deflection > 0):
+        raise SpecError(f"max_static_deflection={max_static_deflection!r} m: expected a length > 0")
+    avoid = tuple(float(a) for a in avoid_hz)
+    if any(not (np.isfinite(a) and a > 0) for a in avoid):
+        raise SpecError(f"avoid={list(avoid_hz)!r} Hz: expected frequencies > 0")
+    if not (np.isfinite(avoid_margin) and 0 <= avoid_margin < 1):
+        raise SpecError(f"avoid_margin={avoid_margin!r}: expected a fraction from 0 to 1")
+    eq = spec.unit(unit)
+    current = _current_stages(spec, unit)
+    bending, bare = bending_frequencies(spec, unit)
+    fb1 = bending[0]
+    absorber = current[-1]  # the stage that carries everything on the carbody
+    half = (eq.frame_spacing if eq.frame is not None else eq.mount_spacing) / 2
+    mu = effective_mass_ratio(bare, absorber.mass, (eq.position - half, eq.position + half))
+    rules: tuple[AbsorberStart, ...] = starts(fb1, mu)
+
+    # stiffness bounds: suspension frequencies from 1 Hz to 5 x the first bending frequency
+    log_bounds = tuple((float(np.log10(mount_values(1.0, 0.0, s.mass, s.dynamic_ratio)[0])),
+                        float(np.log10(mount_values(5 * fb1, 0.0, s.mass, s.dynamic_ratio)[0]))) for s in current)
+    metrics = _metrics(spec, unit, objective)
+    keys, probe = [], []
+    for s, (lo, hi) in zip(current, log_bounds):
+        keys += [f"{s.path}.mount_stiffness", f"{s.path}.mount_damping"]
+        probe += [np.array([10**lo, 10**hi]), np.array([0.0, 2 * s.damping + 1e3])]
+    source = json.dumps({"advisor": unit, "objective": objective, "vehicle": repr(spec)})
+    study = Study(spec, tuple(keys), tuple(probe), "zip", metrics, 512, source)
+    plan = make_plan(study)
+    ref_x = np.array([[v for s in current for v in (np.log10(s.stiffness), s.damping_ratio)]])
+    vals, _ = evaluate_values(plan, np.array([[v for s in current for v in (s.stiffness, s.damping)]]))
+    n_obj = len(metrics) - 1
+    reference = np.maximum(vals[:n_obj, 0], 1e-300)
+    problem = _Problem(spec, unit, current, plan, n_obj, reference, float(max_static_deflection), avoid,
+                       float(avoid_margin), log_bounds)
+
+    def start_vector(rule: AbsorberStart) -> np.ndarray:
+        if len(current) == 1:
+            k, _ = mount_values(rule.frequency_hz, rule.damping_ratio, absorber.mass, absorber.dynamic_ratio)
+            return np.array([np.log10(k), rule.damping_ratio])
+        # two stages: the frame stage tuned as the absorber for unit + frame; the unit stage at twice
+        # that frequency, which keeps the second suspension mode clear of the bending mode
+        k2, _ = mount_values(rule.frequency_hz, rule.damping_ratio, absorber.mass, absorber.dynamic_ratio)
+        k1, _ = mount_values(2 * rule.frequency_hz, rule.damping_ratio, current[0].mass, current[0].dynamic_ratio)
+        return np.array([np.log10(k1), rule.damping_ratio, np.log10(k2), rule.damping_ratio])
+
+    bounds = [b for lb in log_bounds for b in (lb, ZETA_BOUNDS)]
+    clip = np.array(bounds)
+    x_starts = np.array([np.clip(start_vector(r), clip[:, 0], clip[:, 1]) for r in rules])
+    # the first search: a grid over stiffness (and ζ for one stage), the rules' ζ for two stages
+    axes = [np.linspace(lo, hi, grid) for lo, hi in log_bounds]
+    if len(current) == 1:
+        zetas = np.geomspace(0.02, 0.4, 8)
+        kk, zz = np.meshgrid(axes[0], zetas, indexing="ij")
+        xg = np.stack([kk.ravel(), zz.ravel()], axis=1)
+    else:
+        z0 = x_starts[0][1]
+        k1, k2 = np.meshgrid(axes[0], axes[1], indexing="ij")
+        xg = np.stack([k1.ravel(), np.full(k1.size, z0), k2.ravel(), np.full(k1.size, z0)], axis=1)
+    xs = np.vstack([x_starts, ref_x, xg])
+    obj, defl, feas = problem.evaluate(xs)
+    evaluated = [(float(o), bool(f), x) for o, f, x in zip(obj, feas, xs)]
+    if not feas.any():
+        kmin = max(s.mass for s in current) * 9.80665 / (2 * max_static_deflection)
+        raise AnalysisError(f"unit {unit!r}: no design in the search range meets max_static_deflection="
+                            f"{max_static_deflection:g} m and avoids {list(avoid)} Hz (a single stage needs "
+                            f"k >= {kmin:.3g} N/m per mount); relax a constraint")
+
+    def penalised(x):
+        o, _, f = problem.evaluate(x[None, :])
+        evaluated.append((float(o[0]), bool(f[0]), np.array(x)))
+        return float(o[0]) if f[0] else 1e6 + float(np.nan_to_num(o[0], nan=1e6))
+
+    def best_feasible():
+        return min((e for e in evaluated if e[1] and np.isfinite(e[0])), key=lambda e: e[0])
+
+    # Nelder–Mead from the best point, then a scan of each stage's stiffness through it (the chart's
+    # lines), until neither improves: the recommendation is the best point of its own chart
+    for _ in range(4):
+        o_prev = best_feasible()[0]
+        minimize(penalised, best_feasible()[2], method="Nelder-Mead", bounds=bounds,
+                 options={"xatol": 1e-4, "fatol": 1e-6, "maxiter": 300 * len(current)})
+        for j in range(len(current)):
+            xs = _scan(problem, best_feasible()[2], j)
+            o, _, f = problem.evaluate(xs)
+            evaluated.extend((float(a), bool(b), x) for a, b, x in zip(o, f, xs))
+        if best_feasible()[0] >= o_prev - 1e-9 * abs(o_prev):
+            break
+    o_best, _, x_best = best_feasible()
+    _, d_best, _ = problem.evaluate(x_best[None, :])
+    design = problem.design(x_best)
+
+    start_rows = []
+    for r, x, o, f, d in zip(rules, x_starts, obj[:2], feas[:2], defl[:2]):
+        start_rows.append({"rule": r.rule, "frequency_hz": r.frequency_hz, "damping_ratio": r.damping_ratio,
+                           "stages": [s.to_dict() for s in problem.design(x)], "objective": float(o),
+                           "static_deflection": float(d), "feasible": bool(f)})
+    reasons = _reasons(problem, rules, start_rows, design, float(o_best), float(d_best[0]), float(defl[2]),
+                       float(obj[2]), bool(feas[2]), bending, mu)
+    chart = _chart(problem, x_best, bending)
+    return Recommendation(unit, objective, float(max_static_deflection), avoid, float(avoid_margin), design,
+                          current, float(o_best), float(d_best[0]), float(defl[2]), bending, float(mu),
+                          tuple(start_rows), tuple(reasons), chart, len(evaluated))
+
+
+def _reasons(problem, rules, start_rows, design, o_best, d_best, d_now, o_now, feasible_now, bending, mu):
+    fb = ", ".join(f"{f:.3g}" for f in bending[:3])
+    out = [(f"carbody bending frequencies without the unit: {fb} Hz; effective mass ratio of the first "
+           f"bending mode at the mounts mu = {mu:.4g}")]
+    for r, row in zip(rules, start_rows):
+        what = "Den Hartog f = f_b1/(1+mu)" if r.rule == "den-hartog" else "paper: f a little above f_b1"
+        state = "feasible" if row["feasible"] else "infeasible"
+        out.append(f"start ({what}): {r.frequency_hz:.3g} Hz, zeta {r.damping_ratio:.3f}, objective "
+                   f"{row['objective']:.3f}, static deflection {row['static_deflection'] * 1e3:.2f} mm ({state})")
+    out.append(f"the vehicle as given: static deflection {d_now * 1e3:.2f} mm"
+               + ("" if feasible_now else " (does not meet the constraints)"))
+    if d_best >= 0.98 * problem.limit:
+        out.append(f"the static-deflection limit {problem.limit * 1e3:.3g} mm is active: softer mounts would "
+                   "isolate better but sag too much")
+    for fa in problem.avoid:
+        near = [s for s in design if abs(s.frequency_hz - fa) < (problem.margin + 0.05) * fa]
+        if near:
+            out.append(f"the suspension frequency is held {problem.margin:.0%} clear of the {fa:g} Hz excitation")
+    freqs = "; ".join(f"stage {s.stage} {s.frequency_hz:.3g} Hz = {s.frequency_hz / bending[0]:.2f} x f_b1"
+                      for s in design)
+    out.append(f"recommended suspension frequency (rigid base): {freqs}; objective {o_best:.3f} of the "
+               "vehicle as given")
+    return out
+
+
+def _scan(problem: _Problem, x: np.ndarray, stage: int, points: int = 121) -> np.ndarray:
+    """Design vectors along stage ``stage``'s log-stiffness range through ``x`` (which is included)."""
+    lo, hi = problem.log_k_bounds[stage]
+    lk = np.union1d(np.linspace(lo, hi, points), [x[2 * stage]])
+    xs = np.repeat(np.asarray(x, float)[None, :], lk.size, axis=0)
+    xs[:, 2 * stage] = lk
+    return xs
+
+
+def _chart(problem: _Problem, x_best: np.ndarray, bending) -> dict[int, xr.Dataset]:
+    """Objective against each stage's stiffness, the other variables at the recommendation."""
+    out = {}
+    for j, s in enumerate(problem.stages):
+        xs = _scan(problem, x_best, j)
+        obj, defl, feas = problem.evaluate(xs)
+        k = 10.0 ** xs[:, 2 * j]
+        k_bend = [s.mass * (2 * np.pi * f) ** 2 / (2 * s.dynamic_ratio) for f in bending]
+        out[s.stage] = xr.Dataset(
+            {"objective": ("stiffness", obj, {"units": "1", "long_name": "objective relative to the vehicle as given"}),
+             "static_deflection": ("stiffness", defl, {"units": "m"}),
+             "feasible": ("stiffness", feas.astype(np.int8)),
+             "frequency_hz": ("stiffness", np.sqrt(2 * k * s.dynamic_ratio / s.mass) / (2 * np.pi),
+                              {"units": "Hz", "long_name": "stage frequency on a rigid base"})},
+            coords={"stiffness": ("stiffness", k, {"units": "N/m", "long_name": "static stiffness per mount"})},
+            attrs={"stage": s.stage, "path": s.path, "recommended_stiffness": float(10 ** x_best[2 * j]),
+                   "current_stiffness": problem.stages[j].stiffness, "bending_hz": list(bending),
+                   "bending_stiffness": k_bend, "max_static_deflection": problem.limit,
+                   "avoid_hz": list(problem.avoid)},
+        )
+    return out

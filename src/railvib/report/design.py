@@ -1,0 +1,46 @@
+"""The report's design section: the suspension advisor's recommendation for every unit."""
+
+from __future__ import annotations
+
+import html
+
+from railvib.report.section import Section, html_table
+from railvib.spec.vehicle import VehicleSpec
+
+OBJECTIVE = "carbody"
+
+
+def section(spec: VehicleSpec, max_static_deflection: float | None = None) -> Section:
+    """Recommended mount stiffness and damping per unit and stage (objective ``carbody``), with the charts.
+
+    A unit the advisor cannot treat (no bending modes, no feasible design) is listed with the reason
+    in the section's warnings; the others are still given.
+    """
+    from railvib.design.advisor import DEFAULT_MAX_STATIC_DEFLECTION, advise
+    from railvib.errors import RailvibError
+
+    limit = DEFAULT_MAX_STATIC_DEFLECTION if max_static_deflection is None else max_static_deflection
+    rows, figures, warnings, notes, datasets = [], {}, [], [], {}
+    for eq in spec.equipment:
+        try:
+            rec = advise(spec, eq.name, objective=OBJECTIVE, max_static_deflection=limit)
+        except RailvibError as exc:
+            warnings.append(f"design advisor, unit {eq.name}: {exc.message}")
+            continue
+        for s, c in zip(rec.stages, rec.current):
+            rows.append([eq.name, s.stage, c.stiffness, s.stiffness, c.damping, s.damping, s.damping_ratio,
+                         c.frequency_hz, s.frequency_hz, rec.static_deflection * 1e3, rec.objective_value])
+        figures[f"design-{eq.name}"] = rec.plot
+        notes.append(f"<p><b>{html.escape(eq.name)}</b>: " + "; ".join(html.escape(r) for r in rec.reasons) + ".</p>")
+        for st, ds in rec.chart.items():
+            datasets[f"design-{eq.name}-stage{st}"] = ds
+    intro = (f"<p>Mount stiffness (static, per mount) and damping recommended by the advisor: start from "
+             f"Den Hartog's tuning with the effective mass of the first bending mode at the mounts and from the "
+             f"paper's rule (suspension frequency a little above the first bending frequency), then a numerical "
+             f"search with the unit's static deflection at most {limit * 1e3:.3g} mm. Objective "
+             f"{OBJECTIVE!r}: the carbody acceleration at the unit under the unit's own force and under the "
+             f"track, relative to the vehicle as given (1 = no change; below 1 is better).</p>")
+    header = ["unit", "stage", "k now (N/m)", "k recommended (N/m)", "c now (N s/m)", "c recommended (N s/m)",
+              "zeta", "f now (Hz)", "f recommended (Hz)", "static deflection (mm)", "objective"]
+    paragraphs = (intro, html_table(header, rows), *notes) if rows else (intro, "<p>No unit could be treated.</p>")
+    return Section("design", "Suspension design advisor", tuple(paragraphs), figures, datasets, tuple(warnings))
