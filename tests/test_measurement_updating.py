@@ -110,9 +110,14 @@ def test_bad_input(emu):
 
 
 def test_mode_near_a_wheelset_filter_zero_warns(emu):
-    """EI × 1.1 puts bending 1 at 10.9 Hz, near the 11.9 Hz zero of the wheelset filter at 300 km/h."""
-    stiff = with_value(emu, "carbody.bending_stiffness", 1.1 * emu.carbody.bending_stiffness)
-    rec = field_test_record(stiff, duration=60.0, seed=0, carbody_x=12.5)
-    with pytest.warns(UserWarning, match="zero of the wheelset filter"):
-        result = update_bending_stiffness(rec, emu)
-    assert result.identified.filter_at_mode < 0.1
+    """At 300 km/h the wheelset filter has a zero at 11.9 Hz: EI × 1.15 puts bending 1 at 11.1 Hz,
+    close to it (filter < 0.1, the estimate still within 2 %); EI × 1.2 at 11.3 Hz, where it hides
+    and the peak comes from a flank: the estimates with and without the filter disagree."""
+    for scale, message in ((1.15, "lies near a zero"), (1.2, "disagree")):
+        stiff = with_value(emu, "carbody.bending_stiffness", scale * emu.carbody.bending_stiffness)
+        rec = field_test_record(stiff, duration=60.0, seed=0, carbody_x=(18.0, 12.5))
+        with pytest.warns(UserWarning, match=message):
+            result = update_bending_stiffness(rec, emu)
+        if scale == 1.15:
+            assert result.identified.filter_at_mode < 0.1
+            assert result.after.value == pytest.approx(stiff.carbody.bending_stiffness, rel=0.02)

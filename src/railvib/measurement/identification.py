@@ -16,7 +16,10 @@ input is measured. The method, in the order applied (:func:`identify_mode`):
    mode (such as the first bending) with the symmetric sum of their delayed inputs,
    ``|Σ_i exp(−i ω x_i / v)|² / 16``, which has zeros in the band (at 300 km/h and a 17.5 m bogie
    distance near 7.1 and 11.9 Hz). Given the speed, ``s1`` is divided by it; lines where it is below
-   ``filter_floor`` are left out.
+   ``filter_floor`` are left out. A mode close to a zero is hardly excited: a warning is given when
+   the filter at the mode is below :data:`FILTER_WARNING` or when the estimate without the
+   correction differs by more than :data:`DISAGREEMENT` (a mode hidden at the zero, the peak taken
+   from a flank).
 4. **Peak picking** of the largest line in ``band``, with the half-power (−3 dB) bandwidth giving a
    first damping ratio ``ζ ≈ (f2 − f1) / (2 f_peak)``.
 5. **Pole fit** on ``±fit_width`` around the peak: ``ln s1(f) = P(f) + ln K * |f_n² − f² + 2iζ f_n f|⁻²``
@@ -47,6 +50,8 @@ from railvib.measurement.spectra import amplitude_spectrum
 
 #: Below this wheelset-filter value at the identified frequency the track hardly excites the mode: warn.
 FILTER_WARNING = 0.1
+#: Relative difference of the estimates with and without the wheelset filter above which to warn.
+DISAGREEMENT = 0.03
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,6 +219,30 @@ def _pole_fit(f: np.ndarray, g: np.ndarray, f_peak: float, zeta0: float, lo: flo
     return float(fn), float(z), res, c
 
 
+def _peak_and_fit(f, spectrum, usable, band, fit_width, df):
+    """Peak picking in ``band`` then the pole fit around the peak (steps 4 and 5)."""
+    lo, hi = band
+    search = usable & (f >= lo) & (f <= hi)
+    if np.count_nonzero(search) < 3:
+        raise AnalysisError(f"band=({lo:g}, {hi:g}) Hz holds {np.count_nonzero(search)} usable lines at "
+                            f"{df:g} Hz spacing; expected at least 3 (widen the band or lengthen segments)")
+    k = int(np.flatnonzero(search)[np.argmax(spectrum[search])])
+    f_peak = float(f[k])
+    bw = _half_power(f, np.where(usable, spectrum, np.nan), k)
+    zeta_hp = bw / (2 * f_peak) if np.isfinite(bw) else float("nan")
+    f_lo, f_hi = f_peak * (1 - fit_width), f_peak * (1 + fit_width)
+    sel = usable & (f >= f_lo) & (f <= f_hi)
+    if np.count_nonzero(sel) < 6:
+        raise AnalysisError(f"fit band ({f_lo:.3g}, {f_hi:.3g}) Hz holds {np.count_nonzero(sel)} usable lines; "
+                            "expected at least 6 (use longer segments or a wider fit_width)")
+    zeta0 = float(np.clip(zeta_hp, 0.005, 0.2)) if np.isfinite(zeta_hp) else 0.03
+    fn, zeta, res, coef = _pole_fit(f[sel], spectrum[sel], f_peak, zeta0, f_lo, f_hi, df)
+    if fn <= f_lo * (1 + 1e-6) or fn >= f_hi * (1 - 1e-6):
+        raise AnalysisError(f"pole fit: f_n={fn:.4g} Hz ran to the edge of the fit band ({f_lo:.4g}, {f_hi:.4g}) Hz; "
+                            "expected a resonance inside it (check the band and the channels)")
+    return fn, zeta, res, coef, f_peak, zeta_hp, sel, (f_lo, f_hi)
+
+
 def identify_mode(
     record: Record,
     channels: Sequence[str],
@@ -267,7 +296,7 @@ def identify_mode(
     usable = np.ones(f.size, dtype=bool)
     for ft in tones:  # the line under a subtracted tone lost the tone's projection: leave it out
         usable &= np.abs(f - ft) > 0.5 * df
-    corrected = s1.copy()
+    corrected, tone_usable = s1.copy(), usable.copy()
     if (speed_kmh is None) != (wheelset_x is None):
         raise AnalysisError("identify_mode: speed_kmh and wheelset_x go together; expected both or neither")
     if speed_kmh is not None:
@@ -276,25 +305,8 @@ def identify_mode(
         h = wheelset_filter(f, wheelset_x, speed_kmh / 3.6)
         usable &= h >= filter_floor
         corrected = s1 / np.maximum(h, filter_floor)
-    usable &= corrected > 0
-    search = usable & (f >= lo) & (f <= hi)
-    if np.count_nonzero(search) < 3:
-        raise AnalysisError(f"band=({lo:g}, {hi:g}) Hz holds {np.count_nonzero(search)} usable lines at "
-                            f"{df:g} Hz spacing; expected at least 3 (widen the band or lengthen segments)")
-    k = int(np.flatnonzero(search)[np.argmax(corrected[search])])
-    f_peak = float(f[k])
-    bw = _half_power(f, np.where(usable, corrected, np.nan), k)
-    zeta_hp = bw / (2 * f_peak) if np.isfinite(bw) else float("nan")
-    f_lo, f_hi = f_peak * (1 - fit_width), f_peak * (1 + fit_width)
-    sel = usable & (f >= f_lo) & (f <= f_hi)
-    if np.count_nonzero(sel) < 6:
-        raise AnalysisError(f"fit band ({f_lo:.3g}, {f_hi:.3g}) Hz holds {np.count_nonzero(sel)} usable lines; "
-                            "expected at least 6 (use longer segments or a wider fit_width)")
-    zeta0 = float(np.clip(zeta_hp, 0.005, 0.2)) if np.isfinite(zeta_hp) else 0.03
-    fn, zeta, res, coef = _pole_fit(f[sel], corrected[sel], f_peak, zeta0, f_lo, f_hi, df)
-    if fn <= f_lo * (1 + 1e-6) or fn >= f_hi * (1 - 1e-6):
-        raise AnalysisError(f"pole fit: f_n={fn:.4g} Hz ran to the edge of the fit band ({f_lo:.4g}, {f_hi:.4g}) Hz; "
-                            "expected a resonance inside it (check the band and the channels)")
+    fn, zeta, res, coef, f_peak, zeta_hp, sel, (f_lo, f_hi) = _peak_and_fit(
+        f, corrected, usable & (corrected > 0), (lo, hi), fit_width, df)
     h_mode = None
     if speed_kmh is not None:
         h_mode = float(wheelset_filter(np.array([fn]), wheelset_x, speed_kmh / 3.6)[0])
@@ -303,6 +315,14 @@ def identify_mode(
                           f"(filter {h_mode:.2g} < {FILTER_WARNING:g}): the track barely excites it and the estimate "
                           "may be biased by a few per cent; a record at another speed is better", UserWarning,
                           stacklevel=2)
+        try:  # a second estimate without the correction: a gross disagreement means a hidden mode
+            fn_raw = _peak_and_fit(f, s1, tone_usable & (s1 > 0), (lo, hi), fit_width, df)[0]
+        except AnalysisError:
+            fn_raw = float("nan")
+        if not abs(fn_raw / fn - 1) <= DISAGREEMENT:
+            warnings.warn(f"mode estimates with and without the wheelset filter at {speed_kmh:g} km/h disagree "
+                          f"({fn:.4g} vs {fn_raw:.4g} Hz): the mode may sit at a filter zero, hidden from the "
+                          "track; a record at another speed is better", UserWarning, stacklevel=2)
     fit = np.full(f.size, np.nan)
     inside = (f >= f_lo) & (f <= f_hi)
     u = (f[inside] - f_peak) / f_peak
