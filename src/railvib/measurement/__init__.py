@@ -8,6 +8,11 @@ Typical use on a field record (accelerometers on an under-floor unit and on the 
     spec = amplitude_spectrum(rec, "equipment_z", f_max=100)
     fams = find_harmonic_families(find_peaks(spec))     # e.g. 10 Hz × [1, 2, 3, 4]: rotor unbalance
     tf = transfer_function(rec, "equipment_z", "carbody_z")
+
+Model-side tools (they import the vehicle model): :mod:`railvib.measurement.generator` (the field
+test's analogue, ``field_test_record``), :mod:`railvib.measurement.identification` (output-only
+mode identification, ``identify_mode``), :mod:`railvib.measurement.updating`
+(``update_bending_stiffness``) and :mod:`railvib.measurement.ride` (``ride_indices``).
 """
 
 from railvib.measurement.harmonics import HarmonicAnalysis, HarmonicFamily, find_harmonic_families
