@@ -140,7 +140,7 @@ def _evaluate_batch(plan: Plan, model: AffineModel, values: np.ndarray, ctx: _Co
             try:
                 vals, reasons = metric.evaluate(stack, ctx)
             except RailvibError as exc:  # the metric does not exist at these points (a mode gone)
-                vals, reasons = np.nan, [f"{metric.name}: {exc.message}"] * len(values)
+                vals, reasons = np.nan, [exc.message] * len(values)
             out[j] = vals
             for p, r in enumerate(reasons or ()):
                 if r:
