@@ -41,9 +41,10 @@ def test_issue_study_serial_and_on_a_local_cluster(study_file, tmp_path, capsys)
     (["--scheduler", "tcp://127.0.0.1:9"], ISSUE_STUDY, "cannot reach the scheduler"),
     (["--workers", "0"], ISSUE_STUDY, "--workers 0"),
 ])
-def test_errors_are_one_line_with_status_2(tmp_path, capsys, extra, body, match):
+def test_errors_are_one_line_with_status_2(tmp_path, capsys, monkeypatch, extra, body, match):
     if "--scheduler" in extra:
         pytest.importorskip("distributed")
+        monkeypatch.setattr("railvib.sweep.runner.CONNECT_TIMEOUT_S", 1.0)
     p = tmp_path / "s.toml"
     p.write_text(body)
     assert main(["sweep", str(p), "-o", str(tmp_path / "o.nc"), *extra]) == 2

@@ -63,15 +63,17 @@ def test_sweep_survives_a_killed_worker(client, serial):
     study = parse_study(STUDY)
     pids = sorted(client.run(os.getpid).values())
     assert len(pids) == 2
-    killed = []
+    killed, after = [], []
 
     def kill_one(res):
-        if not killed:  # after the first chunk: the other chunks are queued or running on both workers
+        if killed:
+            after.append(res["start"])
+        else:  # after the first chunk: the other chunks are queued or running on both workers
             os.kill(pids[0], signal.SIGKILL)
             killed.append(pids[0])
 
     ds = run_sweep(study, client=client, chunk_size=2, on_chunk=kill_one)
-    assert killed
+    assert killed and len(after) == study.size // 2 - 1  # every other chunk still arrived
     _equal(ds, serial)
     deadline = time.time() + 30  # the nanny restarts the worker: the cluster is whole again
     while time.time() < deadline and len(client.scheduler_info()["workers"]) < 2:

@@ -22,7 +22,7 @@ from railvib.sweep.store import ChunkStore, chunk_ranges, result_dataset
 from railvib.sweep.study import Study
 
 #: Seconds to wait for a scheduler before giving up.
-CONNECT_TIMEOUT_S = 4.0
+CONNECT_TIMEOUT_S = 3.0
 #: Tries of a chunk task that raised (a lost worker is handled by the scheduler itself).
 TASK_RETRIES = 3
 
