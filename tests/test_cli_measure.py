@@ -76,7 +76,8 @@ def test_synth_transfer_update_ride(tmp_path, capsys, emu):
     assert up["set"].startswith("carbody.bending_stiffness=")
     assert sorted(p.name for p in out.iterdir()) == ["identification.nc", "update.png"]
 
-    ride = run_json(capsys, "measure", "ride", str(rec), "--json")
+    ride = run_json(capsys, "measure", "ride", str(rec), "--json", "-o", str(tmp_path / "ride"))
+    assert [p.name for p in (tmp_path / "ride").iterdir()] == ["continuous_comfort.png"]
     assert set(ride["channels"]) == {"carbody@18", "carbody@12.5"}
     assert 1.0 < ride["channels"]["carbody@12.5"]["sperling"]["Wz"] < 4.0
     for ch in ("carbody@18", "carbody@12.5"):

@@ -97,7 +97,7 @@ def register(sub) -> None:
     _add_record(p)
     for d, what in (("x", "longitudinal"), ("y", "lateral"), ("z", "vertical")):
         p.add_argument(f"--{d}", action="append", default=[], metavar="CH", help=f"{what} channel (repeatable)")
-    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    _add_output(p)
     p.set_defaults(func=cmd_ride)
 
 
@@ -336,6 +336,8 @@ def cmd_ride(args) -> int:
             raise SpecError(f"ride: no --x/--y/--z given and no channel named 'carbody...' in "
                             f"{list(record.channels)}; expected e.g. --z CHANNEL")
     result = ride_indices(record, directions)
+    if args.out:
+        _save_figures(args.out, {"continuous_comfort": result.plot()})
     if args.json:
         print_json(result.to_dict())
         return 0

@@ -39,21 +39,32 @@ MIN_DURATION_S = 5.0
 
 @dataclass(frozen=True)
 class RideIndices:
-    """Ride indices per channel and, where the directions allow, EN 12299 N_MV."""
+    """Ride indices per channel and, where the directions allow, EN 12299 N_MV.
+
+    ``comfort_series`` holds each channel's EN 12299 continuous comfort C_C(t): ``(time s, m/s²)``.
+    """
 
     channels: dict[str, dict]
     en12299: dict = field(default_factory=dict)
+    comfort_series: dict[str, tuple] = field(default_factory=dict, repr=False)
+
+    def plot(self, **kwargs):
+        """C_C(t) of every channel; see :func:`railvib.plotting.measurement.plot_continuous_comfort`."""
+        from railvib.plotting.measurement import plot_continuous_comfort
+
+        return plot_continuous_comfort(self, **kwargs)
 
     def to_dict(self) -> dict:
         return {"channels": self.channels, "en12299": self.en12299}
 
 
-def _channel_indices(record: Record, name: str, direction: str) -> dict:
+def _channel_indices(record: Record, name: str, direction: str, series: dict) -> dict:
     acc, fs = record.values(name), record.sample_rate
     w = ISO_WEIGHTING[direction]
     aw = weighted_rms(acc, fs, w)
     dose = vdv(acc, fs, w)
     cc = continuous_comfort(acc, fs, direction)
+    series[name] = (cc.time, cc.values)
     out = {
         "direction": direction,
         "rms": float(((acc - acc.mean()) ** 2).mean() ** 0.5),
@@ -86,7 +97,8 @@ def ride_indices(record: Record, directions: Mapping[str, str]) -> RideIndices:
         raise AnalysisError(f"ride indices: record of {record.duration:g} s; expected at least "
                             f"{MIN_DURATION_S:g} s (one 5 s comfort window)")
     per_dir: dict[str, list[str]] = {d: [c for c, dd in directions.items() if dd == d] for d in DIRECTIONS}
-    channels = {c: _channel_indices(record, c, d) for c, d in directions.items()}
+    series: dict[str, tuple] = {}
+    channels = {c: _channel_indices(record, c, d, series) for c, d in directions.items()}
     en: dict = {}
     if all(len(per_dir[d]) == 1 for d in DIRECTIONS):
         x, y, z = (record.values(per_dir[d][0]) for d in DIRECTIONS)
@@ -100,4 +112,4 @@ def ride_indices(record: Record, directions: Mapping[str, str]) -> RideIndices:
               "channels": {"z": per_dir["z"][0]}}
     else:
         en = {"note": "N_MV needs one channel per direction x, y, z; each vertical channel has its lower bound"}
-    return RideIndices(channels, en)
+    return RideIndices(channels, en, series)

@@ -228,3 +228,27 @@ def plot_update(result, *, title: str | None = None):
                label=f"model after: {result.after.frequency_hz:.3f} Hz")
     ax.legend(fontsize=8)
     return fig
+
+
+def plot_continuous_comfort(ride, *, title: str | None = None):
+    """EN 12299 continuous comfort C_C(t) of each channel, with the standard's comfort bands.
+
+    ``ride``: a :class:`railvib.measurement.ride.RideIndices`.
+    """
+    fig = _figure(figsize=(8, 4.0))
+    ax = fig.add_subplot()
+    for name, (t, values) in ride.comfort_series.items():
+        direction = ride.channels[name]["direction"]
+        ax.plot(t, values, lw=0.9, label=f"{name} ({direction}, C_C max {np.max(values):.3g} m/s²)")
+    for level, text in ((0.2, "very comfortable"), (0.3, "comfortable"), (0.4, "medium")):
+        ax.axhline(level, color="0.6", lw=0.6, ls="--")
+        ax.annotate(f"< {level:g}: {text}", (0.0, level), xycoords=("axes fraction", "data"), xytext=(4, -10),
+                    textcoords="offset points", fontsize=7, color="0.4")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("C_C (m/s²), 5 s r.m.s.")
+    ax.set_ylim(bottom=0)
+    ax.set_title(title or "EN 12299 continuous comfort")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
