@@ -19,8 +19,10 @@ Every metric is a ``[[metric]]`` table with ``name`` (the result variable) and `
     ``unit``, ``stage`` (``"total"`` default, ``1`` or ``2``): largest static compression of the unit's
     mounts under gravity (static stiffness), m; ``total`` adds the two stages of a two-stage unit.
 
-Extension point: a new kind is a :class:`Metric` subclass registered with :func:`register_metric`
-(ride indices will be one, once the ride module exists).
+``ride``
+    ride indices of a position at a speed on a track spectrum (:mod:`railvib.sweep.ride_metric`).
+
+Extension point: a new kind is a :class:`Metric` subclass registered with :func:`register_metric`.
 """
 
 from __future__ import annotations
