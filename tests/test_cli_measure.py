@@ -98,11 +98,13 @@ def test_transfer_matches_the_model_on_a_smooth_track(tmp_path, capsys):
     out = tmp_path / "tf"
     tf = run_json(capsys, "measure", "transfer", str(rec), "--input", "unit", "--output", "carbody@12.1375",
                   "--vehicle", "paper-500kg", "--json", "-o", str(out))
+    assert tf["model"]["at"] == "carbody@12.1375"
     good = [line for line in tf["lines"] if line["coherence"] > 0.95]
     assert [round(line["frequency_hz"]) for line in good] == [10, 20, 30]
-    for line in good:
-        # the model averages the two mount points (±1 m), the accelerometer sits between them: ~2 %
+    for line in good:  # sensor noise of 0.001 m/s^2 leaves a few per cent at 30 Hz
         assert line["H1_abs"] == pytest.approx(line["model_abs"], rel=0.05), line
+        assert line["tone_ratio_abs"] == pytest.approx(line["model_abs"], rel=0.05), line
+    assert good[0]["tone_ratio_abs"] == pytest.approx(good[0]["model_abs"], rel=1e-3)
     assert sorted(p.name for p in out.iterdir()) == ["transfer.nc", "transfer.png", "transmissibility.png"]
     # without sensor noise, at the accelerometer's own point, H1 equals the model's FRF ratio
     spec = load_vehicle("paper-500kg")

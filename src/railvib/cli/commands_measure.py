@@ -207,6 +207,28 @@ def _guess_unit(spec, channel: str, given: str | None) -> str:
     raise SpecError(f"--unit: channel '{channel}' names none of the units {names}; expected --unit NAME")
 
 
+def model_transmissibility(spec, unit: str, freq: np.ndarray, output: str):
+    """The model's carbody/unit acceleration ratio under a force on the unit.
+
+    At the output channel's own point when it is named ``carbody@X``, else the mean at the unit's
+    mount points (:func:`railvib.evaluation.vehicle_response.transmissibility`).
+    """
+    import re
+
+    import xarray as xr
+
+    from railvib.evaluation.vehicle_response import transmissibility, vehicle_frf
+
+    m = re.fullmatch(r"carbody@([0-9.eE+-]+)", output)
+    if m is None:
+        return transmissibility(spec, unit, freq)
+    h = vehicle_frf(spec, [f"force:{unit}"], [f"acceleration:{unit}", f"acceleration:carbody@{m.group(1)}"], freq)
+    h = h["H"].isel(input=0).values
+    return xr.Dataset({"acceleration": ("frequency", h[1] / h[0], {"units": "1"})},
+                      coords={"frequency": ("frequency", freq, {"units": "Hz"})},
+                      attrs={"unit": unit, "carbody_x": float(m.group(1)), "analysis": "transmissibility at a point"})
+
+
 @_warnings_to_stderr
 def cmd_transfer(args) -> int:
     from railvib.measurement import transfer_function
@@ -217,28 +239,31 @@ def cmd_transfer(args) -> int:
     tf = transfer_function(record, args.input, args.output, segment_duration=args.segment, f_max=fmax)
     f = tf["frequency"].values
     spec = _vehicle(args)
-    model, unit, transmissibility = None, None, None
+    model, unit = None, None
     result = {"input": args.input, "output": args.output, "line_spacing_hz": float(tf.attrs["line_spacing"]),
               "frequency_hz": f.tolist(), "H1": _complex(tf["H1"].values), "H2": _complex(tf["H2"].values),
               "coherence": np.nan_to_num(tf["coherence"].values).tolist()}
     if spec is not None:
-        from railvib.evaluation.vehicle_response import transmissibility
-
         unit = _guess_unit(spec, args.input, args.unit)
         fm = f[f > 0]
-        model = transmissibility(spec, unit, fm)
+        model = model_transmissibility(spec, unit, fm, args.output)
         result["model"] = {"vehicle": spec.name, "unit": unit, "frequency_hz": fm.tolist(),
+                           "at": "carbody_x" in model.attrs and f"carbody@{model.attrs['carbody_x']:g}"
+                           or "mean of the unit's mount points",
                            "acceleration": _complex(model["acceleration"].values)}
     # lines of the input's own tones (unbalance orders): there the unit drives the carbody, as in the model
-    from railvib.measurement.identification import find_tones
+    from railvib.measurement.identification import find_tones, tone_transfer
 
     lines = []
-    for ft in find_tones(record, [args.input], (2 * float(tf.attrs["line_spacing"]), float(f[-1])), min_snr_db=20.0):
+    tones = find_tones(record, [args.input], (2 * float(tf.attrs["line_spacing"]), float(f[-1])), min_snr_db=20.0)
+    ratios = tone_transfer(record, args.input, args.output, tones)
+    for ft, ratio in zip(tones, ratios):
         i = int(np.argmin(np.abs(f - ft)))
         row = {"frequency_hz": ft, "line_hz": float(f[i]), "H1_abs": float(abs(tf["H1"].values[i])),
-               "coherence": float(np.nan_to_num(tf["coherence"].values[i]))}
+               "coherence": float(np.nan_to_num(tf["coherence"].values[i])), "tone_ratio_abs": float(abs(ratio))}
         if model is not None:
-            row["model_abs"] = float(abs(transmissibility(spec, unit, np.array([ft]))["acceleration"].values[0]))
+            row["model_abs"] = float(abs(model_transmissibility(spec, unit, np.array([ft]), args.output)
+                                         ["acceleration"].values[0]))
         lines.append(row)
     result["lines"] = lines
     if args.out:
@@ -246,7 +271,7 @@ def cmd_transfer(args) -> int:
 
         figs = {"transfer": plot_transfer(tf, "both")}
         if model is not None:
-            figs["transmissibility"] = plot_transmissibility(tf, model)
+            figs["transmissibility"] = plot_transmissibility(tf, model, tones=[r["frequency_hz"] for r in lines])
         _save_figures(args.out, figs, {"transfer": tf})
     if args.json:
         print_json(result)
@@ -257,7 +282,8 @@ def cmd_transfer(args) -> int:
     if lines:
         print("at the tones of the input channel:")
     for row in lines:
-        text = f"  {row['frequency_hz']:8.3f} Hz  |H1| {row['H1_abs']:.4g}  coherence {row['coherence']:.3f}"
+        text = (f"  {row['frequency_hz']:8.3f} Hz  |H1| {row['H1_abs']:.4g}  coherence {row['coherence']:.3f}  "
+                f"tone ratio {row['tone_ratio_abs']:.4g}")
         if "model_abs" in row:
             text += f"  model {row['model_abs']:.4g}"
         print(text)

@@ -133,6 +133,37 @@ def remove_tones(record: Record, channels: Sequence[str], tones: Sequence[float]
     return Record.from_arrays(out, record.sample_rate, units=units, t0=float(record.time[0]))
 
 
+def tone_phasors(record: Record, channel: str, tones: Sequence[float]) -> np.ndarray:
+    """Complex amplitudes ``a`` (``x ≈ Re(a e^{iωt})``) of the tones in a channel, by least squares
+    over the whole record (each tone's frequency refined to the periodogram maximum of the channel)."""
+    t = record.time - record.time[0]
+    x = record.values(channel)
+    x = x - x.mean()
+    half_line = 0.5 / record.duration
+    cols = []
+    for f0 in tones:
+        res = so.minimize_scalar(lambda f: -abs(np.dot(x, np.exp(-2j * np.pi * f * t))),
+                                 bounds=(f0 - half_line, f0 + half_line), method="bounded",
+                                 options={"xatol": 1e-4 * half_line})
+        w = 2 * np.pi * res.x * t
+        cols += [np.cos(w), np.sin(w)]
+    if not cols:
+        return np.zeros(0, dtype=complex)
+    coef, *_ = np.linalg.lstsq(np.column_stack(cols), x, rcond=None)
+    return coef[0::2] - 1j * coef[1::2]
+
+
+def tone_transfer(record: Record, input: str, output: str, tones: Sequence[float]) -> np.ndarray:
+    """Complex ratio output/input of the tones' phasors (order-tracking transfer at each tone).
+
+    The whole record's least-squares sine at the tone's frequency keeps broadband content (the
+    track's response in both channels, correlated through the mounts) to one line of ``1/T`` Hz, so
+    at a steady rotor's orders it is far less biased than Welch's H1 at the same line.
+    """
+    f = [float(v) for v in tones]
+    return tone_phasors(record, output, f) / tone_phasors(record, input, f)
+
+
 def first_singular_value(record: Record, channels: Sequence[str], segment_duration: float = 4.0,
                          overlap: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
     """Frequencies (Hz) and the largest singular value of the channels' cross-spectral matrix."""

@@ -141,7 +141,7 @@ def plot_transfer(
 
 
 def plot_transmissibility(tf, model=None, *, estimator: str = "H1", min_coherence: float = 0.8,
-                          f_max: float | None = None, title: str | None = None):
+                          tones=(), f_max: float | None = None, title: str | None = None):
     """Measured transmissibility |H| beside the model's, above the coherence, on one figure.
 
     Parameters
@@ -153,6 +153,11 @@ def plot_transmissibility(tf, model=None, *, estimator: str = "H1", min_coherenc
         ``acceleration`` variable is drawn), optional.
     min_coherence
         Lines with at least this coherence are marked: where the estimate can be trusted.
+    tones
+        Frequencies (Hz) of the input channel's own tones (unbalance orders), marked large: there the
+        unit drives the carbody, as the model's transmissibility assumes. Elsewhere a coherent
+        estimate under track excitation is the carbody driving the unit (≈ 1 below the mount
+        frequency), another path.
     """
     freqs = np.asarray(tf["frequency"].values)
     h = np.abs(tf[estimator].values)
@@ -163,6 +168,9 @@ def plot_transmissibility(tf, model=None, *, estimator: str = "H1", min_coherenc
     good = coh >= min_coherence
     if np.any(good):
         ax_mag.plot(freqs[good], h[good], "o", color="C0", ms=4, label=f"measured, coherence ≥ {min_coherence:g}")
+    if len(tones):
+        idx = [int(np.argmin(np.abs(freqs - t))) for t in tones]
+        ax_mag.plot(freqs[idx], h[idx], "D", mfc="none", mec="k", ms=8, mew=1.4, label="measured at the unit's tones")
     if model is not None:
         fm = np.asarray(model["frequency"].values)
         ax_mag.plot(fm, np.abs(model["acceleration"].values), color="C3", lw=1.4,
