@@ -5,8 +5,15 @@ import pytest
 
 from railvib.errors import SpecError
 from railvib.fe.modal_data import ModalData
-from railvib.fe.nastran import (parse_real, read_bdf_grids, read_nastran, read_op4, write_bdf_grids, write_nastran,
-                                write_op4)
+from railvib.fe.nastran import (
+    parse_real,
+    read_bdf_grids,
+    read_nastran,
+    read_op4,
+    write_bdf_grids,
+    write_nastran,
+    write_op4,
+)
 
 # A 3 x 2 real double matrix [[1, 0], [2, 0], [0, -3.5e-3]] as OUTPUT4 writes it (formatted, 1P,5E16.9)
 HAND_OP4 = """       2       3       2       2KAA     1P,5E16.9

@@ -139,7 +139,7 @@ def free_free_roots(n: int) -> np.ndarray:
     """First ``n`` roots βL of cos βL cosh βL = 1 (free-free Euler-Bernoulli beam)."""
     from scipy.optimize import brentq
 
-    f = lambda b: np.cos(b) * np.cosh(b) - 1.0  # noqa: E731
+    f = lambda b: np.cos(b) * np.cosh(b) - 1.0
     return np.array([brentq(f, (k + 0.5) * np.pi - 0.5, (k + 0.5) * np.pi + 0.5) for k in range(1, n + 1)])
 
 

@@ -22,8 +22,8 @@ import numpy as np
 
 from railvib.errors import SpecError, nearest
 from railvib.fe.beam import BeamSpec, beam_model
-from railvib.fe.model import FEModel, free_free_modes
 from railvib.fe.modal_data import ModalData
+from railvib.fe.model import FEModel, free_free_modes
 from railvib.fe.shell import PANELS, CarbodyShellSpec, Opening, PanelSpec, carbody_shell
 from railvib.fe.shell_element import Material
 from railvib.spec.schema import from_mapping, to_mapping
@@ -286,5 +286,15 @@ def load_carbody(path: str | Path | None = None) -> CarbodyFile:
     return parse_carbody(data, str(path))
 
 
-__all__ = ["CarbodyFile", "InterfaceSpec", "default_interface", "load_carbody", "parse_carbody", "reduce_carbody",
-           "parse_beam", "parse_shell", "Material", "Opening"]
+__all__ = [
+    "CarbodyFile",
+    "InterfaceSpec",
+    "Material",
+    "Opening",
+    "default_interface",
+    "load_carbody",
+    "parse_beam",
+    "parse_carbody",
+    "parse_shell",
+    "reduce_carbody",
+]

@@ -185,7 +185,7 @@ class ModalData:
             h5py = _import_h5py()
             with h5py.File(path, "r") as f:
                 fmt, ver = str(f.attrs.get("format", "")), int(f.attrs.get("version", 0))
-                arrays = {k: f[k][()] for k in f.keys()}
+                arrays = {k: f[k][()] for k in f}
             if "labels" in arrays:
                 arrays["labels"] = np.array([s.decode() if isinstance(s, bytes) else str(s)
                                              for s in arrays["labels"]], dtype=str)

@@ -31,7 +31,7 @@ import numpy as np
 from railvib.errors import SpecError
 from railvib.fe.modal_data import ModalData
 
-_FORMAT = re.compile(r"(\d+)\s*[EDG]\s*(\d+)\.(\d+)", re.I)
+_FORMAT = re.compile(r"(\d+)\s*[EDG]\s*(\d+)\.(\d+)", re.IGNORECASE)
 _REAL = re.compile(r"^([+-]?(?:\d+\.?\d*|\.\d+))([+-]\d+)$")
 
 
@@ -71,8 +71,7 @@ def write_op4(path: str | Path, matrices: dict[str, np.ndarray], binary: bool = 
                     f.write(struct.pack(endian + "i", reclen))
                 else:
                     f.write(f"{c + 1:8d}{int(nz[0]) + 1:8d}{v.size:8d}\n".encode())
-                    for k in range(0, v.size, per):
-                        f.write(("".join(f"{x:{width}.{digits}E}" for x in v[k:k + per]) + "\n").encode())
+                    f.writelines(("".join(f"{x:{width}.{digits}E}" for x in v[k:k + per]) + "\n").encode() for k in range(0, v.size, per))
             if binary:
                 f.write(struct.pack(endian + "4i", 20, cols + 1, 1, 2) + struct.pack(endian + "d", 1.0)
                         + struct.pack(endian + "i", 20))
@@ -108,7 +107,7 @@ def _read_ascii(text: str, where: str) -> dict[str, np.ndarray]:
         name = head[32:40].strip()
         _check_header(name, cols, rows, mtype, where)
         fmt = _FORMAT.search(head[40:])
-        per, width = (int(fmt.group(1)), int(fmt.group(2))) if fmt else (None, None)
+        width = int(fmt.group(2)) if fmt else None  # values per line follow from the line length
         m = np.zeros((rows, cols))
         while True:
             if i >= len(lines):

@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from railvib.errors import SpecError
-from railvib.fe.mode_labels import family_energies, FAMILIES, ordinal_labels
 from railvib.fe.modal_data import ModalData
+from railvib.fe.mode_labels import FAMILIES, family_energies, ordinal_labels
 from railvib.fe.model import FEModel, FullModes, free_free_modes
 from railvib.fe.reduction import map_points
 from railvib.fe.shell_element import DOF_NAMES, Material, shell_matrices
