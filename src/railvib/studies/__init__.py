@@ -3,4 +3,4 @@
 Each study returns a :class:`~railvib.studies.common.StudyResult`; ``railvib study NAME -o DIR`` writes it.
 """
 
-STUDIES = ("unbalance", "impact", "two-stage")
+STUDIES = ("unbalance", "impact", "two-stage", "section4")

@@ -1,0 +1,216 @@
+"""The seed paper's Section 4.2–4.3 (Fig. 13–16, Table 2) in 3D: a two-stage unit under an FE carbody at 250 km/h.
+
+Vehicle: preset ``paper-3d`` built by :func:`railvib.studies.section4_model.section4_vehicle` (Guyan-reduced
+shell carbody, six-DOF bogies, 3D suspensions with Maxwell yaw and lateral dampers, the wheelsets
+following the rails; the 120 kg unit on a 20 kg frame, four 3D mounts per stage). The unit's static
+vertical stiffness per mount k1 is swept; the frame's stays 500 kN/m, both with the ratio 1.45.
+
+* Fig. 13–14 (no track irregularity): steady response to a 25 Hz unbalance rotating in the horizontal
+  plane (``F_x = U ω² cos ωt``, ``F_y = U ω² sin ωt``, U from the preset): acceleration amplitudes of
+  unit, frame and the floor above the unit, suspension force amplitudes, and the unit's suspension
+  frequencies (modes of the whole vehicle, and on a rigid base).
+* Fig. 15–16: time response (exact FOH) to the Chinese high-speed track spectrum (vertical profile and
+  alignment, each axle delayed by its position) plus the same unbalance: floor accelerations above the
+  unit, and the Welch spectrum of the lateral one.
+* Table 2: the shell carbody's free–free modes against the reduced (substructure) model's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+import xarray as xr
+
+from railvib.analysis.frequency_response import frequency_response
+from railvib.analysis.modes import modal_analysis
+from railvib.analysis.static import static_deflections
+from railvib.analysis.time_response import check_time_step, time_response
+from railvib.core.assembly import DisplacementInput, Model
+from railvib.errors import SpecError
+from railvib.spec import load_vehicle, with_values
+from railvib.studies.common import Finding, StudyResult
+from railvib.studies.section4_model import (
+    EquipmentLayout,
+    equipment_points,
+    reduced_carbody,
+    section4_vehicle,
+    suspension_points,
+    unit_parts,
+)
+from railvib.track.spectra import spectrum
+from railvib.track.synthesis import synthesize_profile
+
+K1 = (60e3, 100e3, 150e3, 200e3, 300e3, 500e3, 700e3, 1000e3)  # N/m per mount, static vertical
+TIME_K1 = (60e3, 150e3, 300e3, 500e3, 1000e3)
+UNBALANCE_HZ = 25.0
+TRACK = "china-hsr"
+PAPER = {"f_60": 8.0, "f_150": 12.0, "resonance_k": 150e3, "recommended": (300e3, 500e3),
+         "table2_original": (9.67, 11.50, 12.15, 13.46, 14.54, 15.75),
+         "table2_substructure": (9.69, 11.56, 12.18, 13.54, 14.69, 15.81), "fig16_hz": (10.0, 14.5)}
+PLACES = ("unit", "frame", "floor")
+
+
+def _targets(unit: str) -> dict[str, str]:
+    return {"unit": unit, "frame": f"{unit}.frame", "floor": "floor"}
+
+
+MOTIONS = ("bounce", "lateral", "longitudinal", "roll", "pitch", "yaw")
+
+
+def _unit_frequencies(modes, unit: str) -> dict[str, float]:
+    out = {}
+    for motion in MOTIONS:
+        label = f"{unit} {motion}"
+        out[motion] = float(modes.frequency_hz[modes.find(label)]) if label in modes.labels else float("nan")
+    return out
+
+
+def _track_inputs(spec, veh, t: np.ndarray, speed: float, seed: int) -> dict[str, np.ndarray]:
+    xw = np.asarray(veh.wheelset_x)
+    span = float(xw.max() - xw.min())
+    length = speed * (t[-1] - t[0]) + span + 10.0
+    out = {}
+    for channel, prefix, s in (("vertical", "wheelset", seed), ("alignment", "alignment", seed + 1)):
+        sp = spectrum(TRACK, channel)
+        prof = synthesize_profile(sp, max(length, 1.05 / sp.band[0]), 0.1, seed=s)
+        for a, x in enumerate(xw, start=1):  # axle a meets a track point at (x_max - x_a) / V later
+            out[f"{prefix}:{a}"] = prof.at(speed * t + (x - xw.min()) + 5.0)
+    return out
+
+
+def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int = 13, n_modes: int = 12,
+        method: str = "guyan", stiffnesses=K1, time_stiffnesses=TIME_K1, duration: float = 6.0,
+        dt: float = 1e-3, seed: int = 4, layout: EquipmentLayout | None = None) -> StudyResult:
+    """Run the study (the keywords make it small for tests; the defaults are the study's)."""
+    spec = load_vehicle(preset)
+    if not hasattr(spec, "secondary3d") or not spec.equipment or spec.equipment[0].frame is None:
+        raise SpecError(f"vehicle {preset!r}: section4 needs a 3D vehicle whose first unit is two-stage (a frame)")
+    lay = EquipmentLayout() if layout is None else layout
+    unit = spec.equipment[0].name
+    key = f"equipment.{unit}.mount_stiffness"
+    car = reduced_carbody(suspension_points(spec, spec.carbody.length / 2) + equipment_points(spec, lay),
+                          element_size=element_size, stations=stations, n_modes=n_modes, method=method)
+    speed = spec.design_speed / 3.6
+    u = spec.equipment[0].unbalance or 0.02
+    w_u = 2 * np.pi * UNBALANCE_HZ
+    ks = [float(k) for k in stiffnesses]
+    nk = len(ks)
+    amp = {f"{q}_{d}": np.zeros(nk) for q in PLACES for d in "xyz"}
+    force = {f"{g}_{d}": np.zeros(nk) for g in ("stage1", "mounts") for d in "yz"}
+    freq_vehicle = {m: np.zeros(nk) for m in MOTIONS}
+    freq_rigid = {m: np.zeros(nk) for m in MOTIONS}
+    deflection = np.zeros((nk, 2))
+    t = np.arange(0.0, duration, dt)
+    tk = [float(k) for k in time_stiffnesses]
+    hist = np.zeros((len(tk), t.size, 2))
+    carbody_modes = None
+    for i, k in enumerate(ks):
+        spec_k = with_values(spec, {key: k})
+        veh = section4_vehicle(spec_k, layout=lay, carbody=car)
+        system = veh.model.assemble()
+        modes = modal_analysis(system)
+        if carbody_modes is None:
+            carbody_modes = [(float(f), lab) for f, lab in zip(modes.frequency_hz, modes.labels)
+                             if lab.startswith("carbody ") and "1st" in lab]
+        for m, f in _unit_frequencies(modes, unit).items():
+            freq_vehicle[m][i] = f
+        n = len(car.points)
+        parts = unit_parts(spec_k, car, slice(n - 5, n - 1), lay, base=None, base_input="ground")
+        ground = Model(parts.bodies, parts.elements, parts.forces, (DisplacementInput("ground"),), parts.points,
+                       branches=parts.branches)
+        for m, f in _unit_frequencies(modal_analysis(ground.assemble()), unit).items():
+            freq_rigid[m][i] = f
+        defl = static_deflections(ground)
+        deflection[i] = [max(d.deflection for d in defl if d.group == g) for g in (f"{unit}.stage1", f"{unit}.mounts")]
+        names = [f"acceleration.{d}:{_targets(unit)[q]}" for q in PLACES for d in "xyz"]
+        names += [f"force.{d}:{unit}.{g}" for g in ("stage1", "mounts") for d in "yz"]
+        h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(names),
+                               [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
+        resp = np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))
+        for j, q in enumerate(list(amp)):
+            amp[q][i] = resp[j]
+        for j, g in enumerate(list(force)):
+            force[g][i] = resp[len(amp) + j]
+        if k in tk:
+            check_time_step(system, dt, max_frequency=0.1 / dt)
+            w = _track_inputs(spec_k, veh, t, speed, seed)
+            w[f"force.x:{unit}"] = u * w_u**2 * np.cos(w_u * t)
+            w[f"force.y:{unit}"] = u * w_u**2 * np.sin(w_u * t)
+            ins = list(w)
+            y = time_response(system, system.output_set(["acceleration.z:floor", "acceleration.y:floor"]), t,
+                              np.column_stack([w[n_] for n_ in ins]), inputs=ins)["y"].values
+            hist[tk.index(k)] = y
+    data = _datasets(ks, tk, t, hist, amp, force, freq_vehicle, freq_rigid, deflection, car, carbody_modes, dt,
+                     {"unbalance_kgm": u, "speed_kmh": spec.design_speed, "track": TRACK, "method": method,
+                          "element_size": element_size, "fe_dofs": car.n_dof, "interface_nodes": car.n_interface})
+    notes = (
+        ("vehicle: railvib's rail-driven 3D vehicle (studies/section4_model.py): Guyan-reduced shell carbody "
+        f"({car.n_dof} DOFs, {car.n_interface} interface nodes, element {element_size:g} m, FE mass "
+        f"{car.mass / 1e3:.1f} t), six-DOF bogies, air springs, traction rods, Maxwell yaw and lateral dampers, "
+        "primary per axle box; the wheelsets follow the rails (no creep forces; the 3D vehicle of "
+        "railvib.models.vehicle3d takes FE modes only at modal-file nodes, and the shell's reduced nodes lie "
+        "on the box surface while its suspension brackets hang below the floor)"),
+        (f"unbalance U = {u:g} kg m rotating in the horizontal plane at {UNBALANCE_HZ:g} Hz; mounts isotropic "
+        f"(kx = ky = kz x {lay.lateral_ratio:g}), unit {lay.y:g} m left of the centreline at x = "
+        f"{spec.equipment[0].position:g} m, its cg {lay.unit_depth:g} m below the floor; rubber '{lay.rubber}'"),
+        (f"track: {TRACK} vertical profile and alignment at {spec.design_speed:g} km/h, seed {seed}, "
+        f"{duration:g} s at dt = {dt:g} s; spectra by Welch (2 s segments) after the first second"),
+    )
+    return StudyResult("section4", "two-stage unit under an FE carbody in 3D at 250 km/h (paper Fig. 13-16, Table 2)",
+                       data, findings(data), figures=_figures(data), notes=notes)
+
+
+def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_modes, dt, attrs):
+    k_coord = {"k1": ("k1", ks, {"units": "N/m", "long_name": "unit mount stiffness per mount, static vertical"})}
+    v = {}
+    for q, a in amp.items():
+        v[f"acceleration_{q}"] = ("k1", a, {"units": "m/s^2", "long_name": f"{UNBALANCE_HZ:g} Hz amplitude, {q}"})
+    for g, a in force.items():
+        v[f"force_{g}"] = ("k1", a, {"units": "N", "long_name": f"{UNBALANCE_HZ:g} Hz suspension force amplitude"})
+    for m in fv:
+        v[f"frequency_{m}"] = ("k1", fv[m], {"units": "Hz", "long_name": f"unit {m} mode in the vehicle"})
+        v[f"frequency_{m}_rigid_base"] = ("k1", fr[m], {"units": "Hz", "long_name": f"unit {m} on a rigid base"})
+    v["static_deflection_stage1"] = ("k1", deflection[:, 0], {"units": "m", "long_name": "largest unit mount"})
+    v["static_deflection_stage2"] = ("k1", deflection[:, 1], {"units": "m", "long_name": "largest frame mount"})
+    cb = [f for f, _ in carbody_modes]
+    steady = xr.Dataset(v, coords=k_coord, attrs={**attrs, "study": "section4", "unbalance_hz": UNBALANCE_HZ,
+                                                  "carbody_modes_hz": cb,
+                                                  "carbody_mode_labels": [lab for _, lab in carbody_modes]})
+    keep = t >= 1.0
+    fs = 1.0 / dt
+    f_w, p_w = scipy.signal.welch(hist[:, keep, :], fs=fs, nperseg=round(2.0 / dt), axis=1)
+    time_ds = xr.Dataset(
+        {"floor_acceleration_z": (("k1", "time"), hist[:, :, 0], {"units": "m/s^2"}),
+         "floor_acceleration_y": (("k1", "time"), hist[:, :, 1], {"units": "m/s^2"}),
+         "psd_z": (("k1", "frequency"), p_w[:, :, 0], {"units": "(m/s^2)^2/Hz"}),
+         "psd_y": (("k1", "frequency"), p_w[:, :, 1], {"units": "(m/s^2)^2/Hz"})},
+        coords={"k1": ("k1", tk, {"units": "N/m"}), "time": ("time", t, {"units": "s"}),
+                "frequency": ("frequency", f_w, {"units": "Hz"})}, attrs={**attrs, "study": "section4"})
+    c = car.comparison
+    table = xr.Dataset(
+        {"original_hz": ("mode", c.original_hz, {"units": "Hz"}), "reduced_hz": ("mode", c.reduced_hz, {"units": "Hz"}),
+         "error_percent": ("mode", c.error_percent, {"units": "%", "long_name": "(original - reduced)/original"}),
+         "mac": ("mode", c.mac_diagonal, {"units": "1"}),
+         "label": ("mode", np.array([str(s) for s in c.labels], dtype=object))},
+        coords={"mode": np.arange(1, c.original_hz.size + 1)},
+        attrs={**attrs, "paper_original_hz": list(PAPER["table2_original"]),
+               "paper_substructure_hz": list(PAPER["table2_substructure"])})
+    return {"fig13_14_unbalance": steady, "fig15_16_track": time_ds, "table2_carbody_modes": table}
+
+
+def findings(data: dict[str, xr.Dataset]) -> tuple[Finding, ...]:
+    from railvib.studies.section4_findings import all_findings
+
+    return all_findings(data, PAPER)
+
+
+def _figures(data):
+    from railvib.plotting import section4 as plots
+
+    return {
+        "fig13_acceleration": lambda: plots.accelerations(data["fig13_14_unbalance"]),
+        "fig14_force_frequency": lambda: plots.force_frequency(data["fig13_14_unbalance"], PAPER),
+        "fig15_floor_vertical": lambda: plots.histories(data["fig15_16_track"]),
+        "fig16_floor_lateral_spectrum": lambda: plots.spectra(data["fig15_16_track"], UNBALANCE_HZ),
+        "table2_carbody_modes": lambda: plots.table2(data["table2_carbody_modes"]),
+    }

@@ -1,0 +1,115 @@
+"""Study section4 on a coarse shell mesh: the model against closed forms, the study's data and findings."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from railvib.analysis.frequency_response import frequency_response
+from railvib.analysis.modes import modal_analysis
+from railvib.analysis.time_response import time_response
+from railvib.core.system import OutputSet
+from railvib.evaluation.isolation import two_stage_frequencies
+from railvib.spec import load_vehicle, with_values
+from railvib.studies import STUDIES
+from railvib.studies.section4_model import (
+    EquipmentLayout,
+    equipment_points,
+    reduced_carbody,
+    section4_vehicle,
+    suspension_points,
+)
+
+COARSE = {"element_size": 1.25, "stations": 5, "n_modes": 8}
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return load_vehicle("paper-3d")
+
+
+@pytest.fixture(scope="module")
+def carbody(spec):
+    lay = EquipmentLayout()
+    return reduced_carbody(suspension_points(spec, spec.carbody.length / 2) + equipment_points(spec, lay), **COARSE)
+
+
+def test_preset_is_the_papers_case(spec):
+    eq = spec.unit("waste-unit")
+    assert (eq.mass, eq.frame.mass, eq.frame.mount_stiffness, eq.dynamic_stiffness_ratio, spec.design_speed) == \
+        (120.0, 20.0, 5e5, 1.45, 250.0)
+    assert "section4" in STUDIES
+
+
+def test_carbody_rigid_data_and_reduction(carbody):
+    # the rigid mass and inertia are the FE model's; the reduced frequencies are upper bounds (Rayleigh-Ritz)
+    assert carbody.mass == pytest.approx(34846.754, rel=1e-6)
+    assert np.all(np.linalg.eigvalsh(carbody.inertia) > 0)
+    c = carbody.comparison
+    assert np.all(c.reduced_hz >= c.original_hz * (1 - 1e-9))
+    assert np.all(c.mac_diagonal[:4] > 0.9)
+    # the basis reproduces the reduced modes: a free carbody alone has exactly those frequencies
+    from railvib.core.assembly import Model
+    from railvib.core.body import RIGID_DOFS, Body
+
+    free = Model((Body("carbody", carbody.mass, carbody.inertia, RIGID_DOFS, carbody.basis),), ()).assemble()
+    w2 = scipy.linalg.eigh(free.k, free.m, eigvals_only=True)
+    np.testing.assert_allclose(np.sqrt(np.clip(w2[6:], 0, None)) / (2 * np.pi), carbody.basis.frequencies_hz, rtol=1e-9)
+
+
+def test_vehicle_unit_frequency_against_two_stage_series(spec, carbody):
+    # with a very stiff carbody attachment scale the unit's bounce tends to the two-stage series answer
+    spec60 = with_values(spec, {"equipment.waste-unit.mount_stiffness": 60e3})
+    veh = section4_vehicle(spec60, carbody=carbody)
+    system = veh.model.assemble()
+    assert system.n_internal == 6  # 4 yaw dampers, 2 lateral dampers
+    modes = modal_analysis(system)
+    f_bounce = modes.frequency_hz[modes.find("waste-unit bounce")]
+    series = two_stage_frequencies(120.0, 20.0, 4 * 60e3 * 1.45, 4 * 5e5 * 1.45)[0]
+    assert f_bounce == pytest.approx(series, rel=0.02)  # carbody 250x heavier: its mobility shifts it little
+    assert f_bounce == pytest.approx(8.0, rel=0.05)  # the paper's 8 Hz
+    # modal and direct FRF agree, and the time response of a 25 Hz unbalance reaches the FRF's steady state
+    out = system.output_set(["acceleration.y:floor", "acceleration.z:waste-unit", "force.y:waste-unit.mounts"])
+    f = np.linspace(1.0, 40.0, 60)
+    hm = frequency_response(system, ["force.y:waste-unit"], out, f)
+    hd = frequency_response(system, ["force.y:waste-unit"], out, f, method="direct")["H"].values
+    assert hm.attrs["method"] == "modal"
+    assert np.max(np.abs(hm["H"].values - hd) / np.abs(hd).max(axis=-1, keepdims=True)) < 1e-8
+    # start on the steady state (q, q' from the direct solve) so no slow rigid-body transient remains
+    dof_out = OutputSet.stack([system.dof_output(d) for d in system.dofs])
+    q = frequency_response(system, ["force.y:waste-unit"], dof_out, [25.0], method="direct")["H"].values[:, 0, 0]
+    w25 = 2 * np.pi * 25.0
+    x0 = np.concatenate([q.imag, (w25 * q.real)[: system.n_second]])  # q(t) = Im(Q e^{iwt})
+    t = np.arange(0.0, 0.4, 2.5e-4)
+    y = time_response(system, out, t, np.sin(w25 * t)[:, None], x0=x0, inputs=["force.y:waste-unit"])["y"].values
+    h = frequency_response(system, ["force.y:waste-unit"], out, [25.0], method="direct")["H"].values[:, 0, 0]
+    steady = (h[None, :] * np.exp(1j * w25 * t)[:, None]).imag
+    err = np.abs(y - steady).max(axis=0) / np.abs(steady).max(axis=0)
+    assert np.all(err < 5e-3)  # first-order-hold error of a sampled sine, (w dt)^2 ~ 1.5e-3 (3e-3 on the small
+    # vertical cross-response, 2e-4 on the lateral ones)
+
+
+def test_study_runs_coarse_and_findings_come_from_data(monkeypatch):
+    from railvib.studies import section4
+
+    r = section4.run(**COARSE, stiffnesses=(60e3, 150e3, 500e3), time_stiffnesses=(60e3, 150e3, 500e3),
+                     duration=3.0, dt=2e-3)
+    ds = r.data["fig13_14_unbalance"]
+    assert set(r.data) == {"fig13_14_unbalance", "fig15_16_track", "table2_carbody_modes"}
+    assert ds["frequency_bounce_rigid_base"].values == pytest.approx(
+        [two_stage_frequencies(120.0, 20.0, 4 * k * 1.45, 4 * 5e5 * 1.45)[0] for k in (60e3, 150e3, 500e3)], rel=2e-3)  # |lambda| of the damped modes
+    # 25 Hz unbalance: the unit's lateral amplitude on soft mounts approaches U w^2 / m_unit-ish scale
+    a_unit = ds["acceleration_unit_y"].values[0]
+    assert 0.5 * 0.02 * (2 * np.pi * 25) ** 2 / 120 < a_unit < 3 * 0.02 * (2 * np.pi * 25) ** 2 / 120
+    # static deflection of the unit mounts: weight over four static springs
+    assert ds["static_deflection_stage1"].values[0] == pytest.approx(120 * 9.80665 / 4 / 60e3, rel=1e-6)
+    texts = [f.claim for f in r.findings]
+    assert any("8 Hz" in t for t in texts) and any("Table 2" in t for t in texts)
+    assert r.findings[0].holds  # 8 Hz at 60 kN/m within 5 %
+    # findings follow the data: move the bounce frequency and the verdict changes
+    fake = {**r.data, "fig13_14_unbalance": ds.assign(frequency_bounce=ds["frequency_bounce"] * 1.2,
+                                                       frequency_bounce_rigid_base=ds["frequency_bounce_rigid_base"] * 1.2)}
+    assert not section4.findings(fake)[0].holds
+    ts = r.data["fig15_16_track"]
+    assert ts["floor_acceleration_z"].shape == (3, 1500) and np.all(np.isfinite(ts["psd_y"].values))
