@@ -213,3 +213,26 @@ def test_gravity_stiffness_of_the_preload(crh):
     f_on = modal_analysis(on.system(80.0)).frequency_hz
     f_off = modal_analysis(off.system(80.0)).frequency_hz
     assert f_on[0] < f_off[0]
+
+
+def test_damper_strokes_equal_the_force_state_form(crh):
+    """The core's stroke states (F = k(δ − s), c s' = F) and the force-state form F' = k δ' − (k/c) F,
+    built here from the branches' elongation rows, give the same roots at speed."""
+    v = vehicle3d(crh)
+    system = v.system(400 / 3.6)
+    ns, nb = system.n_second, system.n_internal
+    g = np.vstack([np.asarray(br.direction) @ v.model.relative_map(br) @ v.t[:, :ns] for br in v.model.branches])
+    ks = np.array([br.stiffness for br in v.model.branches])
+    cs = np.array([br.damping for br in v.model.branches])
+    k_par = system.k[:ns, :ns] - g.T @ (ks[:, None] * g)  # the parallel part: no branch stiffness
+    minv = np.linalg.inv(system.m[:ns, :ns])
+    a = np.zeros((2 * ns + nb, 2 * ns + nb))
+    a[:ns, ns:2 * ns] = np.eye(ns)
+    a[ns:2 * ns, :ns] = -minv @ k_par
+    a[ns:2 * ns, ns:2 * ns] = -minv @ system.c[:ns, :ns]
+    a[ns:2 * ns, 2 * ns:] = -minv @ g.T
+    a[2 * ns:, ns:2 * ns] = ks[:, None] * g
+    a[2 * ns:, 2 * ns:] = np.diag(-ks / cs)
+    mine = np.sort_complex(np.linalg.eigvals(a))
+    core = np.sort_complex(np.linalg.eigvals(system.state_matrix()))
+    np.testing.assert_allclose(mine, core, rtol=1e-8, atol=1e-8 * np.abs(core).max())

@@ -8,7 +8,7 @@ import pytest
 
 from railvib.analysis.frequency_response import frequency_response
 from railvib.cli.main import main
-from railvib.evaluation.ride3d import response_cross_spectra, ride3d, track_cross_spectra
+from railvib.evaluation.ride3d import frf3d, response_cross_spectra, ride3d, track_cross_spectra
 from railvib.models.vehicle3d import vehicle3d
 from railvib.ride.vehicle import ride
 from railvib.spec import load_vehicle
@@ -92,3 +92,12 @@ def test_cli_ride3d_json(capsys):
     out = json.loads(capsys.readouterr().out)
     ix = out["positions"]["carbody@12.5"]
     assert {"sperling_vertical", "sperling_lateral", "n_mv", "n_mv_rating"} <= set(ix)
+
+
+def test_frf3d_by_name_and_bad_input_name(crh):
+    ds = frf3d(crh, ["alignment:2"], ["acceleration.y:carbody@12.5,0,1.25"], np.linspace(0.5, 20, 50), 250.0)
+    assert ds["H"].shape == (1, 1, 50) and np.all(np.isfinite(ds["H"].values))
+    from railvib.errors import ModelError
+
+    with pytest.raises(ModelError, match="input 'alignment:5' does not exist"):
+        frf3d(crh, ["alignment:5"], ["acceleration:carbody@12.5"], [1.0, 2.0])

@@ -97,6 +97,18 @@ class Ride3DResult:
                 "positions": {p: ix.contract() for p, ix in self.indices.items()}}
 
 
+def frf3d(spec: Vehicle3DSpec, inputs: Sequence[str], outputs: Sequence[str], freq, speed_kmh: float | None = None,
+          method: str = "modal") -> xr.Dataset:
+    """Frequency response of a 3D vehicle at ``speed_kmh`` (default ``design_speed``): named inputs
+    (``wheelset:N``, ``alignment:N``, ``crosslevel:N``, ``gauge:N``, ``force:UNIT``) to named outputs,
+    as :func:`railvib.analysis.frequency_response.frequency_response` gives it."""
+    v = speed_ms(spec.design_speed if speed_kmh is None else speed_kmh)
+    system = vehicle3d(spec).system(v)
+    for name in inputs:
+        system.input_index(name)
+    return frequency_response(system, list(inputs), system.output_set(list(outputs)), np.asarray(freq, float), method)
+
+
 def default_positions(spec: Vehicle3DSpec) -> list[str]:
     """Floor centre of the carbody and above both bogie pivots (EN 12299), at the floor height."""
     L, lb, h = spec.carbody.length, spec.bogies.centre_half_distance, spec.carbody3d.floor_height
