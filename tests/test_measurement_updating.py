@@ -7,8 +7,8 @@ from railvib.errors import AnalysisError, SpecError
 from railvib.measurement import Record
 from railvib.measurement.generator import field_test_record
 from railvib.measurement.identification import find_tones, identify_mode, remove_tones, wheelset_filter
-from railvib.measurement.updating import fit_parameter, model_mode, update_bending_stiffness
-from railvib.spec import with_value
+from railvib.measurement.updating import fit_damping, fit_parameter, model_mode, update_bending_stiffness
+from railvib.spec import with_value, with_values
 
 
 def sdof_record(fn=8.0, zeta=0.03, duration=240.0, fs=200.0, tones=(), seed=0):
@@ -121,3 +121,18 @@ def test_mode_near_a_wheelset_filter_zero_warns(emu):
         if scale == 1.15:
             assert result.identified.filter_at_mode < 0.1
             assert result.after.value == pytest.approx(stiff.carbody.bending_stiffness, rel=0.02)
+
+
+def test_update_fits_the_modal_damping_too(emu):
+    """True carbody: EI × 0.9 and modal damping 0.03 (file: 0.02). Seeds 0-3 give 0.025-0.033."""
+    true = with_values(emu, {"carbody.bending_stiffness": 0.9 * emu.carbody.bending_stiffness,
+                             "carbody.modal_damping_ratio": 0.03})
+    rec = field_test_record(true, duration=120.0, seed=0, carbody_x=(18.0, 12.5))
+    result = update_bending_stiffness(rec, emu, damping=True)
+    assert result.damping_before == 0.02
+    assert result.damping_after == pytest.approx(0.03, rel=0.2)
+    assert result.after.damping_ratio == pytest.approx(result.identified.damping_ratio, rel=1e-3)
+    assert result.after.value == pytest.approx(true.carbody.bending_stiffness, rel=0.02)
+    assert result.to_dict()["after"]["carbody.modal_damping_ratio"] == result.damping_after
+    with pytest.raises(AnalysisError, match="outside"):
+        fit_damping(emu, 0.001)

@@ -69,6 +69,8 @@ def register(sub) -> None:
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="Hz searched (default: model ×0.75–1.3)")
     p.add_argument("--speed", type=float, metavar="KMH", help="running speed of the record (default: the vehicle's)")
     p.add_argument("--no-wheelset-filter", action="store_true", help="do not divide out the wheelset filter")
+    p.add_argument("--fit-damping", action="store_true",
+                   help="also fit carbody.modal_damping_ratio to the identified damping ratio")
     p.add_argument("--segment", type=float, default=4.0, metavar="S", help="Welch segment length, s (default 4)")
     _add_output(p)
     p.set_defaults(func=cmd_update)
@@ -300,10 +302,12 @@ def cmd_update(args) -> int:
         record.require_channels(args.channels)
     result = update_bending_stiffness(
         record, spec, args.channels, band=tuple(args.band) if args.band else None, speed_kmh=args.speed,
-        wheelset_filter=not args.no_wheelset_filter, segment_duration=args.segment,
+        wheelset_filter=not args.no_wheelset_filter, segment_duration=args.segment, damping=args.fit_damping,
     )
     d = result.to_dict()
     d["set"] = f"{result.after.parameter}={result.after.value:.6g}"
+    if result.damping_after is not None:
+        d["set"] += f" --set carbody.modal_damping_ratio={result.damping_after:.4g}"
     if args.out:
         from railvib.plotting.measurement import plot_update
 
@@ -317,6 +321,8 @@ def cmd_update(args) -> int:
         print(f"before: {b.parameter} = {b.value:.5g}: {b.frequency_hz:.4g} Hz, damping ratio {b.damping_ratio:.3g}")
         print(f"after:  {a.parameter} = {a.value:.5g}: {a.frequency_hz:.4g} Hz, damping ratio {a.damping_ratio:.3g} "
               f"({100 * result.change:+.2f} %)")
+        if result.damping_after is not None:
+            print(f"carbody.modal_damping_ratio: {result.damping_before:.4g} -> {result.damping_after:.4g}")
         print(f"use: --set {d['set']}")
     return 0
 

@@ -10,7 +10,9 @@ for ``EI = carbody.bending_stiffness`` by Brent's method on ``ln EI`` (a free–
 ``f ∝ √EI``; coupled to the equipment the dependence is weaker but still monotonic while the mode
 keeps its label). The spec is changed only through :func:`railvib.spec.paths.with_value`, so the
 updated vehicle is validated like a file. The result holds the model's frequency and damping ratio
-of the mode before and after, beside the identified ones.
+of the mode before and after, beside the identified ones. Optionally (``damping=True``) the
+carbody's modal damping ratio is fitted too, so that the mode's damping ratio matches
+(:func:`fit_damping`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from railvib.spec.vehicle import VehicleSpec
 
 MODE_LABEL = "carbody bending 1"
 PARAMETER = "carbody.bending_stiffness"
+DAMPING_PARAMETER = "carbody.modal_damping_ratio"
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,8 @@ class UpdateResult:
     after: ModelMode
     spec: VehicleSpec
     evaluations: int
+    damping_before: float | None = None
+    damping_after: float | None = None
 
     @property
     def change(self) -> float:
@@ -64,7 +69,7 @@ class UpdateResult:
 
     def to_dict(self) -> dict:
         """The JSON shape of ``railvib measure update --json``."""
-        return {
+        out = {
             "mode": self.before.label,
             "parameter": self.before.parameter,
             "identified": self.identified.to_dict(),
@@ -75,6 +80,10 @@ class UpdateResult:
             "frequency_error_after_percent": 100.0 * (self.after.frequency_hz / self.identified.frequency_hz - 1),
             "evaluations": self.evaluations,
         }
+        if self.damping_after is not None:
+            out["before"][DAMPING_PARAMETER] = self.damping_before
+            out["after"][DAMPING_PARAMETER] = self.damping_after
+        return out
 
 
 def model_mode(spec: VehicleSpec, label: str = MODE_LABEL, parameter: str = PARAMETER) -> ModelMode:
@@ -136,6 +145,33 @@ def fit_parameter(spec: VehicleSpec, target_hz: float, *, label: str = MODE_LABE
     return updated, count
 
 
+def fit_damping(spec: VehicleSpec, target: float, *, label: str = MODE_LABEL) -> VehicleSpec:
+    """The spec with ``carbody.modal_damping_ratio`` set so that mode ``label`` has damping ratio ``target``.
+
+    The mode's damping ratio is the carbody's modal damping plus what the suspension and the mounts
+    add; it grows monotonically with the former, searched in [0, 0.3]. Raises AnalysisError when the
+    target is below what the rest of the vehicle gives on its own, SpecError when the carbody uses
+    Kelvin–Voigt ``structural_damping`` (no modal damping ratio to fit).
+    """
+    if spec.carbody.structural_damping is not None:
+        raise SpecError(f"carbody.structural_damping={spec.carbody.structural_damping:g}: the modal damping "
+                        "ratio is not used; expected modal_damping_ratio to fit the damping")
+    if not (np.isfinite(target) and 0 < target < 1):
+        raise AnalysisError(f"target damping ratio={target!r}; expected 0 < target < 1")
+
+    def miss(zeta_c: float) -> float:
+        return model_mode(with_value(spec, DAMPING_PARAMETER, float(zeta_c)), label).damping_ratio - target
+
+    lo, hi = 0.0, 0.3
+    m_lo, m_hi = miss(lo), miss(hi)
+    if m_lo > 0 or m_hi < 0:
+        raise AnalysisError(f"model updating: mode {label!r} has damping ratio {m_lo + target:.3g} to "
+                            f"{m_hi + target:.3g} for {DAMPING_PARAMETER} in [0, 0.3]; the identified {target:.3g} "
+                            "is outside (expected a target in that range)")
+    root = so.brentq(miss, lo, hi, xtol=1e-7)
+    return with_value(spec, DAMPING_PARAMETER, float(root))
+
+
 def default_channels(record: Record) -> list[str]:
     """The record's carbody channels (names starting with ``carbody``)."""
     chans = [c for c in record.channels if c.lower().startswith("carbody")]
@@ -156,6 +192,7 @@ def update_bending_stiffness(
     segment_duration: float = 4.0,
     label: str = MODE_LABEL,
     parameter: str = PARAMETER,
+    damping: bool = False,
 ) -> UpdateResult:
     """Identify mode ``label`` in the record and fit ``parameter`` of ``spec`` to it.
 
@@ -172,6 +209,9 @@ def update_bending_stiffness(
         wheelset filter of a symmetric mode at this speed is divided out before the fit.
     segment_duration
         Welch segment length, s.
+    damping
+        Also fit ``carbody.modal_damping_ratio`` (after the stiffness) so that the mode's damping ratio
+        matches the identified one.
     """
     channels = default_channels(record) if channels is None else list(channels)
     before = model_mode(spec, label, parameter)
@@ -183,4 +223,13 @@ def update_bending_stiffness(
         wheelset_x=wheelset_positions(spec) if wheelset_filter else None,
     )
     updated, count = fit_parameter(spec, ident.frequency_hz, label=label, parameter=parameter)
-    return UpdateResult(ident, before, model_mode(updated, label, parameter), updated, count + 1)
+    zeta_before = zeta_after = None
+    if damping:
+        zeta_before = float(spec.carbody.damping_ratio) if spec.carbody.damping_ratio is not None else None
+        updated = fit_damping(updated, ident.damping_ratio, label=label)
+        zeta_after = float(updated.carbody.modal_damping_ratio)
+        # the damping moves the frequency a little: match the frequency again with the new damping
+        updated, more = fit_parameter(updated, ident.frequency_hz, label=label, parameter=parameter)
+        count += more
+    return UpdateResult(ident, before, model_mode(updated, label, parameter), updated, count + 1,
+                        zeta_before, zeta_after)
