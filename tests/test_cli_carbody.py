@@ -62,6 +62,15 @@ def test_reduce_tables_and_files(coarse, tmp_path, capsys):
         saved = ModalData.load(path)
         assert np.allclose(saved.frequencies_hz, red) and saved.n_nodes == 63
     assert np.allclose(out["guyan"]["original_hz"], out["craig-bampton"]["original_hz"], rtol=1e-9)
+    # the reduced file drives the vehicle: its vertical modes (floor centreline) become the carbody's
+    from railvib.models.vertical import carbody_modes
+    from railvib.spec import load_vehicle, with_values
+
+    spec = with_values(load_vehicle("emu-trailer"), {"carbody.modes": f"file:{tmp_path / 'craig-bampton.h5'}",
+                                                     "carbody.flexible_modes": 2})
+    basis = carbody_modes(spec)
+    assert basis.labels == ("1st vertical bending", "2nd vertical bending")
+    assert set(np.round(basis.frequencies_hz, 9)) <= set(np.round(out["craig-bampton"]["reduced_hz"], 9))
     g, cb = np.abs(out["guyan"]["error_percent"]), np.abs(out["craig-bampton"]["error_percent"])
     assert np.all(cb <= g + 1e-9) and np.max(cb[:4]) < 1.0
     # fewer interface nodes: a larger Guyan error
