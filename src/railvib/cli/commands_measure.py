@@ -249,9 +249,8 @@ def cmd_transfer(args) -> int:
         unit = _guess_unit(spec, args.input, args.unit)
         fm = f[f > 0]
         model = model_transmissibility(spec, unit, fm, args.output)
-        result["model"] = {"vehicle": spec.name, "unit": unit, "frequency_hz": fm.tolist(),
-                           "at": "carbody_x" in model.attrs and f"carbody@{model.attrs['carbody_x']:g}"
-                           or "mean of the unit's mount points",
+        at = f"carbody@{model.attrs['carbody_x']:g}" if "carbody_x" in model.attrs else "mean of the unit's mounts"
+        result["model"] = {"vehicle": spec.name, "unit": unit, "at": at, "frequency_hz": fm.tolist(),
                            "acceleration": _complex(model["acceleration"].values)}
     # lines of the input's own tones (unbalance orders): there the unit drives the carbody, as in the model
     from railvib.measurement.identification import find_tones, tone_transfer
