@@ -162,3 +162,35 @@ def test_bad_mount_input():
     with pytest.raises(ModelError, match="frame"):
         equipment_parts(RigidUnit("u", 1.0, (1, 1, 1), (0, 0, 0)), None,
                         Stage(((0, 0, 0),), MountLaw((1.0, 1.0, 1.0))), frame=RigidUnit("f", 1.0, (1, 1, 1), (0, 0, 0)))
+
+
+def test_units_for_vehicle_on_a_very_heavy_carbody_match_the_rigid_base():
+    from railvib.core.body import RIGID_DOFS, Body
+    from railvib.core.elements import PointRef, SpringDamper
+    from railvib.models.equipment3d import FLOOR_HEIGHT, UnitLayout, units_for_vehicle
+    from railvib.spec import load_vehicle
+
+    spec = load_vehicle("paper-3d")
+    cg_h = 1.5
+
+    def point(x, y, h):
+        return PointRef("carbody", (x, y, h - cg_h))
+
+    lay = UnitLayout(y=0.5)
+    parts = units_for_vehicle(spec, point, lay)
+    heavy = Body("carbody", 1e12, np.eye(3) * 1e14, RIGID_DOFS)  # held by springs: a rigid base, near enough
+    hold = tuple(SpringDamper(f"hold{i}", PointRef("carbody", (x, y, 0.0)), None, (1e13, 1e13, 1e13), (0, 0, 0))
+                 for i, (x, y) in enumerate(((10, 1), (10, -1), (-10, 1))))
+    model = Model((heavy,) + parts.bodies, parts.elements + hold, parts.forces, (), points=parts.points,
+                  branches=parts.branches)
+    modes = modal_analysis(model.assemble())
+    eq = spec.unit("waste-unit")
+    k1, k2 = 4 * eq.mount_stiffness * 1.45, 4 * eq.frame.mount_stiffness * 1.45
+    f = modes.frequency_hz[modes.find("waste-unit bounce")]
+    assert f == pytest.approx(two_stage_frequencies(120.0, 20.0, k1, k2)[0], rel=2e-3)  # damped |lambda|
+    assert {"force:waste-unit", "force.x:waste-unit", "force.y:waste-unit"} <= {i.name for i in model.inputs}
+    defl = {d.element: d for d in static_deflections(model)}
+    assert defl["waste-unit.mount1"].deflection == pytest.approx(120 * GRAVITY / 4 / eq.mount_stiffness, rel=1e-6)
+    assert defl["waste-unit.frame.mount1"].deflection == pytest.approx(140 * GRAVITY / 4 / eq.frame.mount_stiffness,
+                                                                       rel=1e-6)
+    assert parts.elements[0].a.r[2] == pytest.approx((FLOOR_HEIGHT - lay.mount_depth) - (FLOOR_HEIGHT - lay.unit_depth))

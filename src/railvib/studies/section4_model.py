@@ -7,7 +7,8 @@ attach (each point snaps to the nearest floor node; the model uses the node's co
 reduced free–free modes become the carbody's :class:`~railvib.core.body.ModalBasis`
 (:func:`railvib.fe.basis.modal_basis`); its rigid mass, centre of gravity and inertia are the FE
 model's, so rigid and flexible parts agree. The shell frame has x from the front end and the floor at
-z = 0; the floor lies :data:`FLOOR_HEIGHT` above the rail.
+z = 0. Heights above the rail enter only on the bogie side (the carbody ends are floor nodes), so the
+floor's own height above the rail does not enter the linear model.
 
 Running gear. Two six-DOF bogie frames and the suspensions of a 3D vehicle spec
 (:class:`railvib.spec.vehicle3d.Vehicle3DSpec`): air springs per side (x, y, z), traction rods (x),
@@ -35,9 +36,8 @@ from railvib.errors import ModelError
 from railvib.fe.basis import FILE_TO_BODY, modal_basis
 from railvib.fe.reduction import ModeComparison, compare_modes, craig_bampton, guyan, reduced_modes
 from railvib.fe.shell import CarbodyShellSpec, carbody_shell
-from railvib.models.equipment3d import EquipmentParts, MountLaw, RigidUnit, Stage, equipment_parts
+from railvib.models.equipment3d import EquipmentParts, RigidUnit, Stage, UnitLayout, equipment_parts
 
-FLOOR_HEIGHT = 1.25  # m above the rail top (railvib's choice; the paper gives none)
 REDUCTIONS = ("guyan", "craig-bampton")
 
 
@@ -106,27 +106,13 @@ def reduced_carbody(points, *, element_size: float = 0.75, stations: int = 9, n_
 
 
 @dataclass(frozen=True)
-class EquipmentLayout:
-    """Where a 3D unit sits and how its mounts act (railvib's choices where the paper is silent)."""
+class EquipmentLayout(UnitLayout):
+    """The section-4 unit's layout: 0.6 m left of the centreline, mounts 1.0 m x 0.8 m (railvib's choices)."""
 
-    y: float = 0.6  # lateral offset of the unit's centre from the carbody centreline, m (left)
-    half_length: float = 0.5  # mount half-spacing along x, m (the vertical preset's 1 m spacing)
-    half_width: float = 0.4  # mount half-spacing along y, m
-    frame_depth: float = 0.10  # frame centre of gravity below the floor, m
-    mount_depth: float = 0.15  # unit-on-frame mount plane below the floor, m
-    unit_depth: float = 0.40  # unit centre of gravity below the floor, m
-    lateral_ratio: float = 1.0  # ky / kz of every mount
-    longitudinal_ratio: float = 1.0  # kx / kz of every mount
-    unit_inertia_xz: tuple[float, float] = (8.0, 14.0)  # unit Ixx, Izz, kg m^2 (Iyy: the spec's pitch inertia)
-    frame_inertia_xz: tuple[float, float] = (1.5, 3.0)  # frame Ixx, Izz, kg m^2
-    rubber: str = "kelvin"
-    loss_factor: float = 0.0
-    reference_frequency: float = 25.0
-
-
-def _law(k: float, c: float, ratio: float, lay: EquipmentLayout) -> MountLaw:
-    return MountLaw((k * lay.longitudinal_ratio, k * lay.lateral_ratio, k), (c, c, c), ratio, lay.rubber,
-                    lay.loss_factor, lay.reference_frequency)
+    y: float = 0.6
+    half_length: float | None = 0.5
+    unit_inertia_xz: tuple[float, float] | None = (8.0, 14.0)
+    frame_inertia_xz: tuple[float, float] | None = (1.5, 3.0)
 
 
 def equipment_points(spec, lay: EquipmentLayout) -> list[tuple[float, float, float]]:
@@ -152,9 +138,8 @@ def unit_parts(spec, car: ReducedCarbody, mount_rows: slice, lay: EquipmentLayou
     frame = RigidUnit(f"{eq.name}.frame", eq.frame.mass,
                       (lay.frame_inertia_xz[0], eq.frame.pitch_inertia, lay.frame_inertia_xz[1]), (fx, fy, fz - lay.frame_depth))
     stage1 = Stage(tuple((p[0], p[1], fz - lay.mount_depth) for p in floor),
-                   _law(eq.mount_stiffness, eq.mount_damping, eq.dynamic_stiffness_ratio, lay))
-    stage2 = Stage(tuple(floor), _law(eq.frame.mount_stiffness, eq.frame.mount_damping,
-                                      eq.frame.dynamic_stiffness_ratio, lay))
+                   lay.law(eq.mount_stiffness, eq.mount_damping, eq.dynamic_stiffness_ratio))
+    stage2 = Stage(tuple(floor), lay.law(eq.frame.mount_stiffness, eq.frame.mount_damping, eq.frame.dynamic_stiffness_ratio))
     return equipment_parts(unit, base, stage1, frame=frame, frame_mounts=stage2, base_input=base_input)
 
 
