@@ -182,3 +182,16 @@ def test_report_base_section_matches_rigid_body_limit(report_dir):
     h = ds["H"].isel(input=0)
     # far below the bounce frequency the carbody follows the base: |z/g| -> 1
     assert float(np.abs(h.isel(frequency=0)).max()) == pytest.approx(1.0, abs=0.02)
+
+
+def test_report_and_frf_on_a_3d_vehicle(tmp_path, capsys):
+    out = tmp_path / "r3d"
+    assert main(["report", "crh380a", "-o", str(out), "--no-figures"]) == 0
+    html = (out / "index.html").read_text()
+    assert "Hunting stability" in html and "Modes" in html
+    # frf on a 3D vehicle uses its 3D system: the vertical FRF of a rigid-body-free carbody point exists
+    assert main(["frf", "crh380a", "--input", "wheelset:1", "--output", "acceleration:carbody@12.5",
+                 "--points", "3", "--json"]) == 0
+    capsys.readouterr()
+    assert main(["frf", "crh380a", "--input", "airspring", "--output", "acceleration:carbody@12.5"]) == 2
+    assert "vertical vehicles only" in capsys.readouterr().err

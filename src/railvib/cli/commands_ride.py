@@ -82,6 +82,10 @@ def cmd_ride(args) -> int:
     from railvib.ride.vehicle import ride
 
     spec = vehicle_from_args(args)
+    from railvib.spec.vehicle3d import Vehicle3DSpec
+
+    if isinstance(spec, Vehicle3DSpec) and args.speeds is None and args.method == "frequency" and not args.excitations:
+        return _ride3d(args, spec)
     band = _band(args.band)
     excitations = [parse_excitation(e) for e in args.excitations]
     positions = args.positions
@@ -106,6 +110,21 @@ def cmd_ride(args) -> int:
         for p, ix in result.indices.items():
             print(f"{p}: r.m.s. {ix.rms:.4g} m/s^2, Wb r.m.s. {ix.rms_wb:.4g} m/s^2 ({ix.wb_rating}), "
                   f"Sperling {ix.sperling:.3f} ({ix.sperling_rating}; GB/T 5599 {ix.sperling_grade})")
+    return 0
+
+
+def _ride3d(args, spec) -> int:
+    """A 3D vehicle: vertical and lateral indices from the four-channel track cross-spectra."""
+    from railvib.evaluation.ride3d import ride3d
+
+    speed = spec.design_speed if args.speed is None else args.speed
+    result = ride3d(spec, args.track, speed, args.positions or None, band_hz=_band(args.band))
+    _warn("\n".join(result.warnings))
+    if args.json:
+        print_json(result.contract())
+    else:
+        for p, ix in result.contract().get("positions", {}).items():
+            print(f"{p}: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in ix.items()))
     return 0
 
 

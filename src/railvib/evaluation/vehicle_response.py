@@ -24,7 +24,19 @@ SAMPLES_PER_PERIOD = 4.0
 
 
 def system_for(spec: VehicleSpec, inputs: Sequence[str]) -> LinearSystem:
-    """The linear system that has ``inputs``: the air-spring base model if ``airspring`` is among them."""
+    """The linear system that has ``inputs``: the air-spring base model if ``airspring`` is among them.
+
+    A 3D vehicle gives its 3D system at the design speed (contact damping depends on speed).
+    """
+    from railvib.spec.vehicle3d import Vehicle3DSpec
+
+    if isinstance(spec, Vehicle3DSpec):
+        if "airspring" in inputs:
+            raise ModelError("input 'airspring': the base model exists for vertical vehicles only; use wheelset:N, "
+                             "alignment:N, crosslevel:N, gauge:N or force:UNIT on a 3D vehicle")
+        from railvib.models.vehicle3d import vehicle3d
+
+        return vehicle3d(spec).system(spec.design_speed / 3.6)
     if "airspring" in inputs:
         wheel = [i for i in inputs if i.startswith("wheelset:")]
         if wheel:

@@ -15,6 +15,7 @@ import html
 import numpy as np
 import xarray as xr
 
+from railvib.analysis.frequency_response import frequency_response
 from railvib.analysis.modes import Modes, modal_analysis
 from railvib.analysis.static import static_deflections
 from railvib.errors import ModelError
@@ -260,7 +261,8 @@ def base_section(spec: VehicleSpec, points: int = 1500) -> Section:
     xs = [0.0, L / 4, L / 2, 3 * L / 4, L]
     outs = [f"displacement:carbody@{x:.6g}" for x in xs] + [f"displacement:{eq.name}" for eq in spec.equipment]
     freq = np.geomspace(0.1, 100.0, points)
-    frf = vehicle_frf(spec, ["airspring"], outs, freq)
+    base = vertical_system(spec, support="airspring")  # a 3D vehicle: its vertical part on the shaker
+    frf = frequency_response(base, ["airspring"], base.output_set(outs), freq)
     mag = np.abs(frf["H"].isel(input=0).values)
     rows = []
     for o, m in zip(outs, mag):
