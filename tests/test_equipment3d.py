@@ -194,3 +194,36 @@ def test_units_for_vehicle_on_a_very_heavy_carbody_match_the_rigid_base():
     assert defl["waste-unit.frame.mount1"].deflection == pytest.approx(140 * GRAVITY / 4 / eq.frame.mount_stiffness,
                                                                        rel=1e-6)
     assert parts.elements[0].a.r[2] == pytest.approx((FLOOR_HEIGHT - lay.mount_depth) - (FLOOR_HEIGHT - lay.unit_depth))
+
+
+def test_attach_to_a_host_system_equals_one_model():
+    from railvib.core.body import RIGID_DOFS, Body
+    from railvib.core.coupling import attach
+    from railvib.core.elements import MaxwellBranch, PointRef, SpringDamper
+
+    car = Body("car", 3000.0, np.diag([900.0, 5000.0, 5200.0]), RIGID_DOFS)
+    host_els = tuple(SpringDamper(f"s{i}", PointRef("car", (x, y, -0.5)), None, (1e5, 2e5, 4e5), (1e3, 2e3, 5e3),
+                                  input="track") for i, (x, y) in enumerate(((2, 1), (2, -1), (-2, 1), (-2, -1))))
+    host_br = (MaxwellBranch("yaw", PointRef("car", (2.0, 1.0, -0.3)), None, 5e6, 2e4, (1, 0, 0)),)
+    unit = RigidUnit("u", 120.0, J1, (0.5, 0.4, -0.8))
+    frame = RigidUnit("u.frame", 20.0, (1.0, 1.5, 2.0), (0.5, 0.4, -0.6))
+    law = MountLaw((KX, KY, KZ), (100.0, 100.0, 300.0), 1.4, "zener", 0.15, 25.0)
+    parts = equipment_parts(unit, "car", Stage(rectangle((0.5, 0.4, -0.7), A, B), law), frame=frame,
+                            frame_mounts=Stage(rectangle((0.5, 0.4, -0.5), A, B), MountLaw((5e5, 5e5, 5e5), (500, 500, 500), 1.45)))
+    track = (DisplacementInput("track", (0.0, 0.3, 1.0)),)
+    pts = {"car": PointRef("car", (0.0, 0.0, 0.0))}
+    host_model = Model((car,), host_els, (), track, pts, branches=host_br)
+    host = host_model.assemble()
+    combined = attach(host, host_model.point_map, parts.bodies, parts.elements, parts.branches, parts.forces,
+                      parts.points)
+    one = Model((car,) + parts.bodies, host_els + parts.elements, parts.forces, track, {**pts, **parts.points},
+                branches=host_br + parts.branches).assemble()
+    assert combined.n == one.n and combined.n_internal == one.n_internal == 1 + 4 * 3  # yaw + the Zener stage
+    names = ["acceleration.y:u", "force.z:u.mounts", "acceleration.z:car", "displacement.x:u.frame"]
+    f = np.linspace(0.5, 60.0, 50)
+    ins = ["track", "force.y:u", "force:u"]
+    h1 = frequency_response(combined, ins, combined.output_set(names), f, method="direct")["H"].values
+    h2 = frequency_response(one, ins, one.output_set(names), f, method="direct")["H"].values
+    np.testing.assert_allclose(h1, h2, rtol=1e-10, atol=1e-14 * np.abs(h2).max())
+    np.testing.assert_allclose(np.sort(modal_analysis(combined).frequency_hz), np.sort(modal_analysis(one).frequency_hz),
+                               rtol=1e-10)
