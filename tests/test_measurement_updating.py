@@ -7,7 +7,13 @@ from railvib.errors import AnalysisError, SpecError
 from railvib.measurement import Record
 from railvib.measurement.generator import field_test_record
 from railvib.measurement.identification import find_tones, identify_mode, remove_tones, wheelset_filter
-from railvib.measurement.updating import fit_damping, fit_parameter, model_mode, update_bending_stiffness
+from railvib.measurement.updating import (
+    fit_damping,
+    fit_parameter,
+    mode_shape,
+    model_mode,
+    update_bending_stiffness,
+)
 from railvib.spec import with_value, with_values
 
 
@@ -71,6 +77,19 @@ def test_fit_parameter_recovers_a_model_target(emu):
     assert count < 20
     with pytest.raises(AnalysisError, match="cannot reach"):
         fit_parameter(emu, 500.0)
+
+
+def test_mode_is_followed_by_its_shape_through_a_label_swap():
+    """paper-4000kg: a 4 t unit tuned near bending 1. With EI x 1.1 the branch that was 'carbody bending 1'
+    (8.8 Hz) is now labelled 'unit bounce' and the label moved to 12.4 Hz; the fit follows the shape."""
+    from railvib.spec import load_vehicle
+
+    base = load_vehicle("paper-4000kg")
+    stiff = with_value(base, "carbody.bending_stiffness", 1.1 * base.carbody.bending_stiffness)
+    tracked = model_mode(stiff, reference=mode_shape(base))
+    assert tracked.label == "unit bounce" and model_mode(stiff).frequency_hz > 1.3 * tracked.frequency_hz
+    updated, _ = fit_parameter(base, tracked.frequency_hz)
+    assert updated.carbody.bending_stiffness == pytest.approx(stiff.carbody.bending_stiffness, rel=1e-5)
 
 
 def test_update_recovers_a_known_bending_stiffness(emu):

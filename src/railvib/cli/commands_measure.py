@@ -319,7 +319,7 @@ def cmd_update(args) -> int:
               f"(from {', '.join(i.channels)}; peak {i.peak_frequency_hz:.4g} Hz)")
         print(f"before: {b.parameter} = {b.value:.5g}: {b.frequency_hz:.4g} Hz, damping ratio {b.damping_ratio:.3g}")
         print(f"after:  {a.parameter} = {a.value:.5g}: {a.frequency_hz:.4g} Hz, damping ratio {a.damping_ratio:.3g} "
-              f"({100 * result.change:+.2f} %)")
+              f"({100 * result.change:+.2f} %)" + (f"; the mode is now labelled '{a.label}'" if a.label != b.label else ""))
         if result.damping_after is not None:
             print(f"carbody.modal_damping_ratio: {result.damping_before:.4g} -> {result.damping_after:.4g}")
         print(f"use: --set {d['set']}")

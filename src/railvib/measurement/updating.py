@@ -24,7 +24,7 @@ import numpy as np
 import scipy.optimize as so
 
 from railvib.analysis.modes import modal_analysis
-from railvib.errors import AnalysisError, ModelError, SpecError
+from railvib.errors import AnalysisError, SpecError
 from railvib.measurement.identification import IdentifiedMode, identify_mode
 from railvib.measurement.records import Record
 from railvib.models.vertical import vertical_system, wheelset_positions
@@ -71,6 +71,7 @@ class UpdateResult:
         """The JSON shape of ``railvib measure update --json``."""
         out = {
             "mode": self.before.label,
+            "mode_label_after": self.after.label,
             "parameter": self.before.parameter,
             "identified": self.identified.to_dict(),
             "before": self.before.to_dict(),
@@ -86,12 +87,30 @@ class UpdateResult:
         return out
 
 
-def model_mode(spec: VehicleSpec, label: str = MODE_LABEL, parameter: str = PARAMETER) -> ModelMode:
-    """The model's mode ``label`` (full vehicle on its wheelsets)."""
+def _mac(shapes: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion of each row of ``shapes`` against ``reference`` (0 to 1)."""
+    num = np.abs(shapes.conj() @ reference) ** 2
+    return num / (np.sum(np.abs(shapes) ** 2, axis=1) * np.sum(np.abs(reference) ** 2))
+
+
+def model_mode(spec: VehicleSpec, label: str = MODE_LABEL, parameter: str = PARAMETER,
+               reference: np.ndarray | None = None) -> ModelMode:
+    """The model's mode ``label`` (full vehicle on its wheelsets).
+
+    With ``reference`` (a mode shape over the system's DOFs) the mode is the one most like it (largest
+    MAC), whatever its label now: so a mode is followed through a parameter change even where two
+    coupled modes (a unit tuned to the bending mode) swap the energy share that names them.
+    """
     modes = modal_analysis(vertical_system(spec))
-    i = modes.find(label)
-    return ModelMode(parameter, float(get_value(spec, parameter)), label, float(modes.frequency_hz[i]),
+    i = modes.find(label) if reference is None else int(np.argmax(_mac(modes.shapes, reference)))
+    return ModelMode(parameter, float(get_value(spec, parameter)), modes.labels[i], float(modes.frequency_hz[i]),
                      float(modes.damping_ratio[i]))
+
+
+def mode_shape(spec: VehicleSpec, label: str = MODE_LABEL) -> np.ndarray:
+    """The complex shape (over the DOFs) of mode ``label``, the reference that :func:`model_mode` follows."""
+    modes = modal_analysis(vertical_system(spec))
+    return modes.shapes[modes.find(label)]
 
 
 def fit_parameter(spec: VehicleSpec, target_hz: float, *, label: str = MODE_LABEL, parameter: str = PARAMETER,
@@ -99,7 +118,8 @@ def fit_parameter(spec: VehicleSpec, target_hz: float, *, label: str = MODE_LABE
     """The spec with ``parameter`` set so that mode ``label`` lies at ``target_hz``, and the evaluations used.
 
     Searches ``parameter`` within ``[p0 / max_factor, p0 · max_factor]`` (``p0`` its current value);
-    raises AnalysisError when the target is out of reach or the mode changes label on the way.
+    raises AnalysisError when the target is out of reach. The mode is followed by its shape (MAC
+    against its shape at ``p0``, see :func:`model_mode`), not by its label.
     """
     if not (np.isfinite(target_hz) and target_hz > 0):
         raise AnalysisError(f"target frequency={target_hz!r} Hz; expected a finite number > 0")
@@ -107,15 +127,12 @@ def fit_parameter(spec: VehicleSpec, target_hz: float, *, label: str = MODE_LABE
     if not p0 > 0:
         raise SpecError(f"{parameter}={p0!r}; expected a value > 0 to scale")
     count = 0
+    reference = mode_shape(spec, label)
 
     def miss(log_p: float) -> float:
         nonlocal count
         count += 1
-        try:
-            f = model_mode(with_value(spec, parameter, float(np.exp(log_p))), label, parameter).frequency_hz
-        except ModelError:
-            raise AnalysisError(f"model updating: at {parameter}={np.exp(log_p):.4g} the model has no mode "
-                                f"{label!r}; expected the mode to keep its label (narrow the change)") from None
+        f = model_mode(with_value(spec, parameter, float(np.exp(log_p))), label, parameter, reference).frequency_hz
         return np.log(f / target_hz)
 
     a, b = np.log(p0), np.log(p0)
@@ -137,11 +154,11 @@ def fit_parameter(spec: VehicleSpec, target_hz: float, *, label: str = MODE_LABE
         step *= 2.0
     root = so.brentq(miss, min(a, b), max(a, b), xtol=1e-9, rtol=rtol)
     updated = with_value(spec, parameter, float(np.exp(root)))
-    f = model_mode(updated, label, parameter).frequency_hz
+    f = model_mode(updated, label, parameter, reference).frequency_hz
     count += 1
     if abs(f / target_hz - 1) > 1e-3:
         raise AnalysisError(f"model updating: mode {label!r} jumps past {target_hz:.4g} Hz near {parameter}="
-                            f"{np.exp(root):.4g} (reaches {f:.4g} Hz); expected a continuous match (mode labels swap)")
+                            f"{np.exp(root):.4g} (reaches {f:.4g} Hz); expected a continuous match")
     return updated, count
 
 
@@ -159,8 +176,11 @@ def fit_damping(spec: VehicleSpec, target: float, *, label: str = MODE_LABEL) ->
     if not (np.isfinite(target) and 0 < target < 1):
         raise AnalysisError(f"target damping ratio={target!r}; expected 0 < target < 1")
 
+    reference = mode_shape(spec, label)
+
     def miss(zeta_c: float) -> float:
-        return model_mode(with_value(spec, DAMPING_PARAMETER, float(zeta_c)), label).damping_ratio - target
+        return model_mode(with_value(spec, DAMPING_PARAMETER, float(zeta_c)), label,
+                          reference=reference).damping_ratio - target
 
     lo, hi = 0.0, 0.3
     m_lo, m_hi = miss(lo), miss(hi)
@@ -215,6 +235,7 @@ def update_bending_stiffness(
     """
     channels = default_channels(record) if channels is None else list(channels)
     before = model_mode(spec, label, parameter)
+    reference = mode_shape(spec, label)
     if band is None:
         band = (0.75 * before.frequency_hz, 1.3 * before.frequency_hz)
     speed = (spec.design_speed if speed_kmh is None else float(speed_kmh)) if wheelset_filter else None
@@ -231,5 +252,5 @@ def update_bending_stiffness(
         # the damping moves the frequency a little: match the frequency again with the new damping
         updated, more = fit_parameter(updated, ident.frequency_hz, label=label, parameter=parameter)
         count += more
-    return UpdateResult(ident, before, model_mode(updated, label, parameter), updated, count + 1,
+    return UpdateResult(ident, before, model_mode(updated, label, parameter, reference), updated, count + 1,
                         zeta_before, zeta_after)
