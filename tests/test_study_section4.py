@@ -107,6 +107,8 @@ def test_study_runs_coarse_and_findings_come_from_data(monkeypatch):
     texts = [f.claim for f in r.findings]
     assert any("8 Hz" in t for t in texts) and any("Table 2" in t for t in texts)
     assert r.findings[0].holds  # 8 Hz at 60 kN/m within 5 %
+    # the cross-check on the contact vehicle (analytic beam carbody) sees the same suspension frequency
+    assert ds["frequency_bounce_vehicle3d"].values[0] == pytest.approx(ds["frequency_bounce"].values[0], rel=0.02)
     # findings follow the data: move the bounce frequency and the verdict changes
     fake = {**r.data, "fig13_14_unbalance": ds.assign(frequency_bounce=ds["frequency_bounce"] * 1.2,
                                                        frequency_bounce_rigid_base=ds["frequency_bounce_rigid_base"] * 1.2)}

@@ -21,6 +21,10 @@ def accelerations(ds):
     for ax, d, title in zip(axes, "yz", ("(a) lateral", "(b) vertical")):
         for q, label in _PLACES:
             ax.semilogy(k, ds[f"acceleration_{q}_{d}"].values, marker="o", ms=3, label=label)
+        for q, label in _PLACES:
+            if f"acceleration_{q}_{d}_vehicle3d" in ds:
+                ax.semilogy(k, ds[f"acceleration_{q}_{d}_vehicle3d"].values, ls="--", lw=0.9,
+                            label=f"{label} (vehicle3d, beam carbody)")
         ax.set_xlabel("k1 per mount, static (kN/m)")
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)

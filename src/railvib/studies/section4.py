@@ -80,7 +80,7 @@ def _track_inputs(spec, veh, t: np.ndarray, speed: float, seed: int) -> dict[str
 
 def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int = 13, n_modes: int = 12,
         method: str = "guyan", stiffnesses=K1, time_stiffnesses=TIME_K1, duration: float = 6.0,
-        dt: float = 1e-3, seed: int = 4, layout: EquipmentLayout | None = None) -> StudyResult:
+        dt: float = 1e-3, seed: int = 4, layout: EquipmentLayout | None = None, cross_check: bool = True) -> StudyResult:
     """Run the study (the keywords make it small for tests; the defaults are the study's)."""
     spec = load_vehicle(preset)
     if not hasattr(spec, "secondary3d") or not spec.equipment or spec.equipment[0].frame is None:
@@ -104,6 +104,7 @@ def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int =
     tk = [float(k) for k in time_stiffnesses]
     hist = np.zeros((len(tk), t.size, 2))
     carbody_modes = None
+    cross = _CrossCheck(spec, lay) if cross_check else None
     for i, k in enumerate(ks):
         spec_k = with_values(spec, {key: k})
         veh = section4_vehicle(spec_k, layout=lay, carbody=car)
@@ -131,6 +132,8 @@ def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int =
             amp[q][i] = resp[j]
         for j, g in enumerate(list(force)):
             force[g][i] = resp[len(amp) + j]
+        if cross is not None:
+            cross.add(spec_k, k, u, w_u)
         if k in tk:
             check_time_step(system, dt, max_frequency=0.1 / dt)
             w = _track_inputs(spec_k, veh, t, speed, seed)
@@ -141,6 +144,7 @@ def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int =
                               np.column_stack([w[n_] for n_ in ins]), inputs=ins)["y"].values
             hist[tk.index(k)] = y
     data = _datasets(ks, tk, t, hist, amp, force, freq_vehicle, freq_rigid, deflection, car, carbody_modes, dt,
+                     None if cross is None else cross.values,
                      {"unbalance_kgm": u, "speed_kmh": spec.design_speed, "track": TRACK, "method": method,
                           "element_size": element_size, "fe_dofs": car.n_dof, "interface_nodes": car.n_interface})
     notes = (
@@ -160,7 +164,41 @@ def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int =
                        data, findings(data), figures=_figures(data), notes=notes)
 
 
-def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_modes, dt, attrs):
+class _CrossCheck:
+    """The same unit on railvib's 3D vehicle with wheel-rail contact (analytic 3D beam carbody), at speed."""
+
+    def __init__(self, spec, lay: EquipmentLayout) -> None:
+        from railvib.models.vehicle3d import vehicle3d
+
+        self.spec, self.lay = spec, lay
+        self.veh = vehicle3d(spec.replace(equipment=()))  # the units come back in 3D below
+        self.host = self.veh.system(spec.design_speed / 3.6)
+        self.values: dict[str, list[float]] = {}
+
+    def add(self, spec_k, k: float, u: float, w_u: float) -> None:
+        from railvib.core.coupling import attach
+        from railvib.core.elements import PointRef
+        from railvib.models.equipment3d import FLOOR_HEIGHT, units_for_vehicle
+
+        cg_h = self.spec.carbody3d.cg_height
+        parts = units_for_vehicle(spec_k, lambda x, y, h: PointRef("carbody", (x, y, h - cg_h)), self.lay)
+        system = attach(self.host, lambda p: self.veh.model.point_map(p) @ self.veh.t, parts.bodies, parts.elements,
+                        parts.branches, parts.forces, parts.points)
+        unit = spec_k.equipment[0].name
+        for m, f in _unit_frequencies(modal_analysis(system), unit).items():
+            if m in ("bounce", "lateral"):
+                self.values.setdefault(f"frequency_{m}", []).append(f)
+        x = spec_k.equipment[0].position
+        names = {"unit_y": f"acceleration.y:{unit}", "unit_z": f"acceleration.z:{unit}",
+                 "floor_y": f"acceleration.y:carbody@{x:g},{self.lay.y:g},{FLOOR_HEIGHT:g}",
+                 "floor_z": f"acceleration.z:carbody@{x:g},{self.lay.y:g},{FLOOR_HEIGHT:g}"}
+        h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(list(names.values())),
+                               [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
+        for key, val in zip(names, np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))):
+            self.values.setdefault(f"acceleration_{key}", []).append(float(val))
+
+
+def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_modes, dt, cross, attrs):
     k_coord = {"k1": ("k1", ks, {"units": "N/m", "long_name": "unit mount stiffness per mount, static vertical"})}
     v = {}
     for q, a in amp.items():
@@ -172,6 +210,10 @@ def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_mode
         v[f"frequency_{m}_rigid_base"] = ("k1", fr[m], {"units": "Hz", "long_name": f"unit {m} on a rigid base"})
     v["static_deflection_stage1"] = ("k1", deflection[:, 0], {"units": "m", "long_name": "largest unit mount"})
     v["static_deflection_stage2"] = ("k1", deflection[:, 1], {"units": "m", "long_name": "largest frame mount"})
+    for name, vals in (cross or {}).items():
+        unit = "Hz" if name.startswith("frequency") else "m/s^2"
+        v[f"{name}_vehicle3d"] = ("k1", np.asarray(vals), {"units": unit, "long_name": "on railvib.models.vehicle3d "
+                                                                                    "(contact, analytic 3D beam carbody)"})
     cb = [f for f, _ in carbody_modes]
     steady = xr.Dataset(v, coords=k_coord, attrs={**attrs, "study": "section4", "unbalance_hz": UNBALANCE_HZ,
                                                   "carbody_modes_hz": cb,

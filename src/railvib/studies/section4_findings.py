@@ -163,10 +163,29 @@ def _fig16(ts, paper) -> list[Finding]:
     ]
 
 
+def _cross_check(ds, paper) -> Finding | None:
+    if "frequency_bounce_vehicle3d" not in ds:
+        return None
+    f60, f150 = _at(ds, "frequency_bounce_vehicle3d", 60e3), _at(ds, "frequency_bounce_vehicle3d", 150e3)
+    ok = abs(f60 / paper["f_60"] - 1) <= 0.05 and abs(f150 / paper["f_150"] - 1) <= 0.05
+    ks = ds["k1"].values
+    fl, fl3 = ds["acceleration_floor_y"].values, ds["acceleration_floor_y_vehicle3d"].values
+    return Finding("Cross-check on railvib's 3D vehicle with wheel-rail contact (vehicle3d, analytic 3D beam carbody): "
+                   "the unit's vertical suspension frequency is 8 Hz at 60 kN/m and 12 Hz at 150 kN/m (within 5 %)",
+                   bool(ok),
+                   f"vehicle3d: {f60:.2f} Hz and {f150:.2f} Hz (shell vehicle: {_at(ds, 'frequency_bounce', 60e3):.2f}, "
+                   f"{_at(ds, 'frequency_bounce', 150e3):.2f} Hz); 25 Hz floor lateral amplitude, vehicle3d vs shell: "
+                   + ", ".join(f"{_kn(k)} {a:.3g}/{b:.3g}" for k, a, b in zip(ks, fl3, fl)) + " m/s^2 (the beam has no "
+                   "local floor flexibility)")
+
+
 def all_findings(data: dict[str, xr.Dataset], paper: dict) -> tuple[Finding, ...]:
     ds, ts, tab = data["fig13_14_unbalance"], data["fig15_16_track"], data["table2_carbody_modes"]
     out = [_frequency(ds, paper, "f_60", 60e3), _frequency(ds, paper, "f_150", 150e3), _coincidence(ds, paper),
            _resonance_25(ds, paper), _small_k(ds), _vertical_trends(ds), _recommended(ds, paper), _table2(tab, paper)]
+    cross = _cross_check(ds, paper)
+    if cross is not None:
+        out.append(cross)
     if ts.sizes["k1"] >= 3:
         out += [_fig15(ts, paper), *_fig16(ts, paper)]
     return tuple(out)
