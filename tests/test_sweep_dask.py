@@ -59,6 +59,12 @@ def test_cluster_gives_the_in_process_result(client, serial, tmp_path):
     _equal(ds, serial)
 
 
+def test_connects_to_a_running_scheduler(client, serial, tmp_path):
+    ds = run_sweep(parse_study(STUDY), tmp_path / "s.zarr", scheduler=client.scheduler.address, chunk_size=4)
+    _equal(ds, serial)
+    assert client.status == "running"  # the sweep closed its own client, not the cluster
+
+
 def test_sweep_survives_a_killed_worker(client, serial):
     study = parse_study(STUDY)
     pids = sorted(client.run(os.getpid).values())
