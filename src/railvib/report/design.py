@@ -23,7 +23,9 @@ def section(spec: VehicleSpec, max_static_deflection: float | None = None) -> Se
     rows, figures, warnings, notes, datasets = [], {}, [], [], {}
     for eq in spec.equipment:
         try:
-            rec = advise(spec, eq.name, objective=OBJECTIVE, max_static_deflection=limit)
+            # a unit's own rotor orders are excitation frequencies its suspension must stay clear of
+            avoid = [n * eq.running_frequency for n in (1, 2, 3, 4)] if eq.running_frequency else []
+            rec = advise(spec, eq.name, objective=OBJECTIVE, max_static_deflection=limit, avoid_hz=avoid)
         except RailvibError as exc:
             warnings.append(f"design advisor, unit {eq.name}: {exc.message}")
             continue
@@ -37,7 +39,8 @@ def section(spec: VehicleSpec, max_static_deflection: float | None = None) -> Se
     intro = (f"<p>Mount stiffness (static, per mount) and damping recommended by the advisor: start from "
              f"Den Hartog's tuning with the effective mass of the first bending mode at the mounts and from the "
              f"paper's rule (suspension frequency a little above the first bending frequency), then a numerical "
-             f"search with the unit's static deflection at most {limit * 1e3:.3g} mm. Objective "
+             f"search with the unit's static deflection at most {limit * 1e3:.3g} mm and its suspension frequencies clear "
+             f"of the unit's rotor orders 1-4 (where its running_frequency is given). Objective "
              f"{OBJECTIVE!r}: the carbody acceleration at the unit under the unit's own force and under the "
              f"track, relative to the vehicle as given (1 = no change; below 1 is better).</p>")
     header = ["unit", "stage", "k now (N/m)", "k recommended (N/m)", "c now (N s/m)", "c recommended (N s/m)",
