@@ -111,3 +111,19 @@ def test_cli_modes_3d_at_speed(capsys):
     assert {"carbody", "bogie1", "bogie2", "wheelset1", "wheelset2", "wheelset3", "wheelset4"} <= keys
     labels = [m["label"] for m in modes]
     assert "carbody torsion 1" in labels and "carbody lateral bending 1" in labels
+
+
+def test_stable_vehicle_reports_a_running_gear_mode_not_a_carbody_structural_mode():
+    from railvib.analysis.stability import eigen, least_damped, stability
+    from railvib.models.vehicle3d import vehicle3d
+    from railvib.spec import load_vehicle
+
+    v = vehicle3d(load_vehicle("crh380a"))
+    st = stability(v, [300.0])
+    assert st.critical_speed_kmh is None
+    assert st.mode.startswith(("bogie", "wheelset")), st.mode
+    # without the running-gear preference the least damped lateral root is a carbody mode with less damping
+    lam, share, gear = eigen(v, 300 / 3.6)
+    i_any, i_gear = least_damped(lam, share), least_damped(lam, share, gear)
+    z = lambda i: -lam[i].real / abs(lam[i])  # noqa: E731
+    assert z(i_any) <= z(i_gear) and gear[i_gear] > 0.5

@@ -9,7 +9,8 @@ the largest kinetic-energy share, as :func:`railvib.analysis.modes.modal_analysi
 Only lateral modes are searched (kinetic energy mostly in lateral, roll, yaw, lateral-bending and
 torsion DOFs; all modes if there are none): in a laterally symmetric vehicle the vertical-plane
 modes do not see the contact, so their damping does not change with speed and says nothing of
-hunting.
+hunting. While all are stable, the least damped running-gear mode (bogie and wheelset energy over
+half) is reported, not a carbody structural mode with its fixed modal damping.
 Overdamped roots (the dampers' relaxations) are not modes and are left out; a mode counts as
 unstable when ζ < −:data:`ZETA_TOL` (an undamped mode's roundoff is not instability).
 """
@@ -46,17 +47,25 @@ def _is_lateral(motion: str) -> bool:
     return motion in LATERAL_MOTIONS or motion.startswith(("lateral", "torsion"))
 
 
-def eigen(vehicle, speed: float) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues of the first-order matrix at ``speed`` (m/s) and each root's lateral energy share
-    (kinetic energy in the lateral, roll, yaw, lateral-bending and torsion DOFs over the total)."""
+RUNNING_GEAR = ("bogie", "wheelset")
+"""Bodies whose lateral modes are hunting candidates when the vehicle is stable."""
+
+
+def eigen(vehicle, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues of the first-order matrix at ``speed`` (m/s), each root's lateral energy share
+    (kinetic energy in the lateral, roll, yaw, lateral-bending and torsion DOFs over the total) and
+    its running-gear lateral share (the part of that energy in the bogies and wheelsets)."""
     system = vehicle.system(_check_speed(speed))
     lam, vec = np.linalg.eig(system.state_matrix())
     ns = system.n_second
     mass = np.diag(system.m)[:ns]
     e = np.abs(vec[:ns]) ** 2 * mass[:, None]
     lat = np.array([_is_lateral(m) for m in system.dof_motion[:ns]])
+    gear = np.array([b.startswith(RUNNING_GEAR) for b in system.dof_body[:ns]])
     total = e.sum(axis=0)
-    return lam, np.where(total > 0, e[lat].sum(axis=0) / np.where(total > 0, total, 1.0), 0.0)
+    safe = np.where(total > 0, total, 1.0)
+    return (lam, np.where(total > 0, e[lat].sum(axis=0) / safe, 0.0),
+            np.where(total > 0, e[lat & gear].sum(axis=0) / safe, 0.0))
 
 
 def _oscillating(lam: np.ndarray) -> np.ndarray:
@@ -64,8 +73,15 @@ def _oscillating(lam: np.ndarray) -> np.ndarray:
     return (lam.imag > 1e-9 * np.maximum(np.abs(lam), 1.0)) & (f >= HUNTING_BAND_HZ[0]) & (f <= HUNTING_BAND_HZ[1])
 
 
-def least_damped(lam: np.ndarray, lateral_share: np.ndarray | None = None) -> int:
-    """Index of the least damped oscillating root, among the lateral ones (share > 1/2) when any."""
+def least_damped(lam: np.ndarray, lateral_share: np.ndarray | None = None,
+                 gear_share: np.ndarray | None = None) -> int:
+    """Index of the least damped oscillating root, among the lateral ones (share > 1/2) when any.
+
+    While every lateral mode is stable, the running-gear modes (bogie and wheelset lateral/yaw energy
+    over half) are preferred when there are any: a carbody structural mode with its fixed modal damping
+    is otherwise often the least damped and says nothing of hunting. An unstable lateral mode of any
+    body (carbody hunting included) is always found.
+    """
     osc = _oscillating(lam)
     if lateral_share is not None and np.any(osc & (lateral_share > 0.5)):
         osc &= lateral_share > 0.5
@@ -73,13 +89,17 @@ def least_damped(lam: np.ndarray, lateral_share: np.ndarray | None = None) -> in
     if idx.size == 0:
         raise AnalysisError("stability: no oscillating root in the hunting band")
     zeta = -lam[idx].real / np.abs(lam[idx])
+    if gear_share is not None and not np.any(zeta < -ZETA_TOL):
+        gear = gear_share[idx] > 0.5
+        if np.any(gear):
+            idx, zeta = idx[gear], zeta[gear]
     return int(idx[np.argmin(zeta)])
 
 
 def least_damping_ratio(vehicle, speed: float) -> float:
     """Damping ratio of the least damped lateral mode at ``speed`` (m/s)."""
-    lam, share = eigen(vehicle, speed)
-    i = least_damped(lam, share)
+    lam, share, gear = eigen(vehicle, speed)
+    i = least_damped(lam, share, gear)
     return float(-lam[i].real / abs(lam[i]))
 
 
@@ -90,8 +110,8 @@ def modes_at_speed(vehicle, speed: float) -> Modes:
 
 def _mode_label(vehicle, speed: float) -> tuple[str, float]:
     """Label and damped frequency of the least damped lateral mode at ``speed`` (m/s)."""
-    lam, share = eigen(vehicle, speed)
-    target = lam[least_damped(lam, share)]
+    lam, share, gear = eigen(vehicle, speed)
+    target = lam[least_damped(lam, share, gear)]
     modes = modes_at_speed(vehicle, speed)
     wn = 2 * np.pi * modes.frequency_hz
     mode_lam = -modes.damping_ratio * wn + 2j * np.pi * modes.data["damped_frequency_hz"].values
@@ -155,7 +175,7 @@ def stability(vehicle, speeds_kmh: Sequence[float], refine: bool = True) -> Stab
     roots = [eigen(vehicle, s / 3.6) for s in v]
     order = [np.lexsort((r[0].imag, r[0].real)) for r in roots]  # as np.sort_complex
     lam = np.stack([r[0][o] for r, o in zip(roots, order)])
-    idx = [least_damped(r[0][o], r[1][o]) for r, o in zip(roots, order)]
+    idx = [least_damped(r[0][o], r[1][o], r[2][o]) for r, o in zip(roots, order)]
     zeta = np.array([-row[i].real / abs(row[i]) for row, i in zip(lam, idx)])
     freq = np.array([row[i].imag / (2 * np.pi) for row, i in zip(lam, idx)])
     crit = None
