@@ -1,7 +1,10 @@
 """Reduction of an FE model to interface nodes: Guyan and Craig-Bampton, and the Table-2 comparison.
 
 The boundary (master) DOFs are the translations ux, uy, uz of the interface nodes (air-spring seats,
-equipment mounts, output points); all other DOFs, rotations included, are condensed. With the boundary
+equipment mounts, output points); all other DOFs, rotations included, are condensed. With
+``rotations=True`` the nodes' rotational DOFs (rx, ry, rz of a shell) are boundary DOFs too, so the
+reduced modes carry each interface node's rotation (:func:`reduced_modes_with_rotations`): a point
+rigidly offset from a node by r then moves exactly u + θ × r in the reduced model. With the boundary
 partition b and the interior i::
 
     Guyan:          u = [I; X] u_b,               X = -K_ii⁻¹ K_ib
@@ -25,6 +28,8 @@ from scipy.spatial import cKDTree
 from railvib.errors import AnalysisError, SpecError
 from railvib.fe.modal_data import ModalData
 from railvib.fe.model import FEModel, split_rigid
+
+ROTATIONS = ("rx", "ry", "rz")
 
 
 def map_points(model: FEModel, points_xyz, tol: float | None = None) -> np.ndarray:
@@ -64,19 +69,38 @@ class ReducedModel:
     n_boundary: int
     n_rigid: int
     fixed_interface_hz: np.ndarray
+    rotation_layout: np.ndarray | None = None  # (p, 3) rows of rx, ry, rz (rotations=True), else None
 
 
-def _partition(model: FEModel, node_rows):
+def rotation_dofs(model: FEModel, node_index) -> np.ndarray:
+    """(k, 3) global DOF numbers of rx, ry, rz at the node rows (-1 where the model has none)."""
+    rows = np.atleast_1d(np.asarray(node_index, dtype=int))
+    out = np.full((rows.size, 3), -1, dtype=int)
+    for j, name in enumerate(ROTATIONS):
+        if name in model.dof_names:
+            out[:, j] = model.dof(rows, name)
+    return out
+
+
+def _partition(model: FEModel, node_rows, rotations: bool = False):
     rows = np.asarray(node_rows, dtype=int).ravel()
     if rows.size == 0:
         raise SpecError("reduction: node_rows is empty, expected at least one interface node")
     dofs = model.translation_dofs(rows)
+    if rotations:
+        rot = rotation_dofs(model, rows)
+        if np.all(rot < 0):
+            raise SpecError(f"reduction: rotations=True but the FE model has no rotational DOFs "
+                            f"(dof_names={model.dof_names}), expected rx, ry, rz")
+        dofs = np.hstack([dofs, rot])
     layout = np.full(dofs.shape, -1, dtype=int)
     have = dofs >= 0
     layout[have] = np.arange(int(have.sum()))
     b = dofs[have]
     i = np.setdiff1d(np.arange(model.n_dof), b)
-    return rows, b, i, layout
+    if rotations:
+        return rows, b, i, layout[:, :3], layout[:, 3:]
+    return rows, b, i, layout, None
 
 
 def _condense(model: FEModel, b: np.ndarray, i: np.ndarray):
@@ -100,24 +124,26 @@ def _condense(model: FEModel, b: np.ndarray, i: np.ndarray):
     return lu, kii, mii, x, mib, 0.5 * (kr + kr.T), 0.5 * (mr + mr.T)
 
 
-def guyan(model: FEModel, node_rows) -> ReducedModel:
-    """Guyan (static) condensation of ``model`` to the translations of the interface node rows."""
-    rows, b, i, layout = _partition(model, node_rows)
+def guyan(model: FEModel, node_rows, *, rotations: bool = False) -> ReducedModel:
+    """Guyan (static) condensation of ``model`` to the translations (and, with ``rotations``, the
+    rotations) of the interface node rows."""
+    rows, b, i, layout, rot = _partition(model, node_rows, rotations)
     *_, kr, mr = _condense(model, b, i)
     return ReducedModel("guyan", kr, mr, model.node_ids[rows], model.node_xyz[rows], layout, b.size,
-                        model.n_rigid, np.zeros(0))
+                        model.n_rigid, np.zeros(0), rot)
 
 
-def craig_bampton(model: FEModel, node_rows, n_fixed_modes: int) -> ReducedModel:
-    """Craig-Bampton reduction: interface translations + ``n_fixed_modes`` fixed-interface modes."""
+def craig_bampton(model: FEModel, node_rows, n_fixed_modes: int, *, rotations: bool = False) -> ReducedModel:
+    """Craig-Bampton reduction: interface translations (and rotations, with ``rotations``) +
+    ``n_fixed_modes`` fixed-interface modes."""
     n_q = int(n_fixed_modes)
     if n_q < 0:
         raise SpecError(f"Craig-Bampton: n_fixed_modes={n_fixed_modes} must be >= 0")
-    rows, b, i, layout = _partition(model, node_rows)
+    rows, b, i, layout, rot = _partition(model, node_rows, rotations)
     lu, kii, mii, x, mib, kr, mr = _condense(model, b, i)
     if n_q == 0:
         return ReducedModel("craig-bampton", kr, mr, model.node_ids[rows], model.node_xyz[rows], layout,
-                            b.size, model.n_rigid, np.zeros(0))
+                            b.size, model.n_rigid, np.zeros(0), rot)
     if n_q >= i.size - 1:
         raise SpecError(f"Craig-Bampton: n_fixed_modes={n_q} must be < {i.size - 1} (interior DOFs)")
     opinv = spla.LinearOperator(kii.shape, matvec=lu.solve, dtype=float)
@@ -135,7 +161,7 @@ def craig_bampton(model: FEModel, node_rows, n_fixed_modes: int) -> ReducedModel
     m_full[:nb, nb:] = mbq
     m_full[nb:, :nb] = mbq.T
     return ReducedModel("craig-bampton", k_full, m_full, model.node_ids[rows], model.node_xyz[rows], layout,
-                        nb, model.n_rigid, np.sqrt(np.abs(lam)) / (2 * np.pi))
+                        nb, model.n_rigid, np.sqrt(np.abs(lam)) / (2 * np.pi), rot)
 
 
 def reduced_modes(reduced: ReducedModel, n_modes: int | None = None, labels=None) -> ModalData:
@@ -143,7 +169,28 @@ def reduced_modes(reduced: ReducedModel, n_modes: int | None = None, labels=None
 
     Shapes are mass-normalised with the reduced mass, i.e. modal mass 1 kg in the full model too.
     """
+    return _reduced_modes(reduced, n_modes, labels)[0]
+
+
+def reduced_modes_with_rotations(reduced: ReducedModel, n_modes: int | None = None,
+                                 labels=None) -> tuple[ModalData, np.ndarray]:
+    """As :func:`reduced_modes`, plus the (p, 3, n) rotations (rad per √kg) of the interface nodes.
+
+    Needs a model reduced with ``rotations=True``.
+    """
+    if reduced.rotation_layout is None:
+        raise SpecError("reduced modes with rotations: the model was reduced without rotations, expected "
+                        "guyan(..., rotations=True) or craig_bampton(..., rotations=True)")
+    return _reduced_modes(reduced, n_modes, labels)
+
+
+def _reduced_modes(reduced: ReducedModel, n_modes, labels) -> tuple[ModalData, np.ndarray | None]:
     lam, vec = sla.eigh(reduced.stiffness, reduced.mass)
+    if reduced.rotation_layout is not None:
+        # rotational boundary DOFs have tiny rotary inertia and very high frequencies, which would defeat
+        # split_rigid's "lowest elastic far below the highest" test: check against the lowest 30 only
+        keep = reduced.n_rigid + min(30 if n_modes is None else max(int(n_modes), 30), lam.size - reduced.n_rigid)
+        lam, vec = lam[:keep], vec[:, :keep]
     modes = split_rigid(lam, vec, reduced.n_rigid, f"{reduced.method} reduced modes")
     n = modes.frequencies_hz.size if n_modes is None else int(n_modes)
     if not 1 <= n <= modes.frequencies_hz.size:
@@ -153,9 +200,14 @@ def reduced_modes(reduced: ReducedModel, n_modes: int | None = None, labels=None
     shapes = np.zeros(reduced.layout.shape + (n,))
     have = reduced.layout >= 0
     shapes[have] = phi[reduced.layout[have]]
+    rot = None
+    if reduced.rotation_layout is not None:
+        rot = np.zeros(reduced.rotation_layout.shape + (n,))
+        have = reduced.rotation_layout >= 0
+        rot[have] = phi[reduced.rotation_layout[have]]
     if labels is None:
         labels = [f"mode {k + 1}" for k in range(n)]
-    return ModalData(modes.frequencies_hz[:n], labels, reduced.node_ids, reduced.node_xyz, shapes)
+    return ModalData(modes.frequencies_hz[:n], labels, reduced.node_ids, reduced.node_xyz, shapes), rot
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -13,6 +13,9 @@ axis through the centre of gravity:
 bending modal mass is the carbody mass; the twist has ``∫θ² dx = L`` and modal mass ``I_xx``. All
 modes are orthogonal to the rigid-body motion (the core's assumption). Rotary inertia of the
 sections and warping are neglected (Euler–Bernoulli, St-Venant torsion).
+
+Or FE modes from a modal file (``flexibility = "file"``), or the built-in shell carbody
+(``flexibility = "shell"``, :mod:`railvib.models.carbody_shell3d`).
 """
 
 from __future__ import annotations
@@ -117,4 +120,8 @@ def carbody_basis(spec, base_dir=None) -> ModalBasis | None:
     """The carbody's flexible modes as the spec asks (``carbody3d.flexibility``)."""
     if spec.carbody3d.flexibility == "file":
         return file_basis(spec, base_dir)
+    if spec.carbody3d.flexibility == "shell":
+        from railvib.models.carbody_shell3d import shell_basis
+
+        return shell_basis(spec)
     return beam_basis(spec)

@@ -27,7 +27,8 @@ GRAVITY = 9.80665
 LOAD_BALANCE_RTOL = 0.005
 SECTIONS_3D = ("carbody3d", "bogies3d", "wheelsets", "primary3d", "secondary3d")
 OPTIONAL_3D = ("anti_roll_bar", "traction_rods", "yaw_dampers", "lateral_dampers", "lateral_stops", "bump_stops")
-FLEXIBILITY = ("beam", "file")
+FLEXIBILITY = ("beam", "file", "shell")
+SHELL_REDUCTIONS = ("guyan", "craig-bampton")
 
 
 def is_3d(data) -> bool:
@@ -50,7 +51,8 @@ class Carbody3DSpec:
     torsional_stiffness: float | None = key(default=None, unit="N m^2", check="positive",
                                             doc="torsional rigidity GJ (beam flexibility)")
     torsion_modes: int = key(default=0, doc="number of free-free torsion modes kept")
-    flexibility: str = key(default="beam", doc="'beam' (analytic 3D beam) or 'file' (FE modes from modal_file)")
+    flexibility: str = key(default="beam", doc="'beam' (analytic 3D beam), 'file' (FE modes from modal_file) or "
+                           "'shell' (the built-in shell carbody, reduced; railvib.models.carbody3d)")
     modal_file: str = key(default="", doc="modal data file (NPZ/HDF5, railvib.fe.modal_data) for flexibility='file'")
     modal_file_cg: tuple[float, ...] = key(default=(), unit="m",
                                            doc="centre of gravity in the modal file's frame (x from front, y, z)")
@@ -58,6 +60,18 @@ class Carbody3DSpec:
     modal_interpolate: str = key(default="", doc="'' (points must be nodes) or 'x' (line data, spline in x)")
     modal_tolerance: float = key(default=0.01, unit="m", check="nonnegative",
                                  doc="largest distance of an attachment point from its modal-data node")
+    shell_element_size: float = key(default=0.75, unit="m", check="positive",
+                                    doc="shell carbody mesh size (flexibility='shell')")
+    shell_reduction: str = key(default="guyan", doc="'guyan' or 'craig-bampton' reduction of the shell carbody")
+    shell_fixed_modes: int = key(default=20, doc="Craig-Bampton fixed-interface modes of the shell carbody")
+    shell_modes: int = key(default=12, doc="reduced free-free shell modes kept in the vehicle")
+    shell_stations: int = key(default=13, doc="rings of 8 master nodes (floor, roof, walls) along the shell")
+    shell_rotations: bool = key(default=True, doc="keep the interface nodes' rotations: an attachment point "
+                                "off the mesh moves u + theta x r (false: u, the rotation neglected)")
+    shell_points: tuple[float, ...] = key(default=(), unit="m", doc="extra interface points on the floor as a "
+                                          "flat list x1, y1, x2, y2, ... (x from the front end; outputs, mounts)")
+    shell_tolerance: float = key(default=1.5, unit="m", check="positive",
+                                 doc="largest distance of a carbody point from its shell interface node")
 
     def validate(self, path: str) -> None:
         p = f"{path}." if path else ""
@@ -76,6 +90,16 @@ class Carbody3DSpec:
                 raise SpecError(f"{p}modal_file='': flexibility='file' needs a modal data file")
             if len(self.modal_file_cg) != 3:
                 raise SpecError(f"{p}modal_file_cg={list(self.modal_file_cg)}: expected 3 coordinates (m)")
+        if self.shell_reduction not in SHELL_REDUCTIONS:
+            raise SpecError(f"{p}shell_reduction={self.shell_reduction!r}: expected one of {', '.join(SHELL_REDUCTIONS)}")
+        if not 1 <= self.shell_modes <= MAX_FLEXIBLE_MODES:
+            raise SpecError(f"{p}shell_modes={self.shell_modes}: expected an integer from 1 to {MAX_FLEXIBLE_MODES}")
+        if not 0 <= self.shell_fixed_modes <= 200:
+            raise SpecError(f"{p}shell_fixed_modes={self.shell_fixed_modes}: expected an integer from 0 to 200")
+        if not 2 <= self.shell_stations <= 101:
+            raise SpecError(f"{p}shell_stations={self.shell_stations}: expected an integer from 2 to 101")
+        if len(self.shell_points) % 2:
+            raise SpecError(f"{p}shell_points has {len(self.shell_points)} values: expected x, y pairs (m)")
         if self.modal_interpolate not in ("", "x"):
             raise SpecError(f"{p}modal_interpolate={self.modal_interpolate!r}: expected '' or 'x'")
 
