@@ -45,11 +45,9 @@ __all__ = [
     "MountLaw",
     "RigidUnit",
     "Stage",
-    "UnitLayout",
     "equipment_parts",
     "rectangle",
     "rigid_base_matrices",
-    "units_for_vehicle",
 ]
 
 FLOOR_HEIGHT = 1.25  # m above the rail top: the underside of the floor where units hang (railvib's choice)
@@ -278,94 +276,14 @@ def rigid_base_matrices(unit: RigidUnit, stage: Stage, dynamic: bool = True) -> 
     return m, k
 
 
-@dataclass(frozen=True)
-class UnitLayout:
-    """How a vertical-file unit becomes a 3D unit: what a vehicle file does not say (railvib's choices).
-
-    Four mounts per stage at ``(±half_length, y ± half_width)`` about the unit's position (``half_length``
-    None: the file's ``mount_spacing``/2), under the floor; lateral and longitudinal stiffness as ratios
-    of the vertical; the unit's roll and yaw inertias from a box of the given depth (its pitch inertia is
-    the file's).
-    """
-
-    y: float = 0.0
-    half_length: float | None = None
-    half_width: float = 0.4
-    frame_depth: float = 0.10
-    mount_depth: float = 0.15
-    unit_depth: float = 0.40
-    lateral_ratio: float = 1.0
-    longitudinal_ratio: float = 1.0
-    unit_inertia_xz: tuple[float, float] | None = None
-    frame_inertia_xz: tuple[float, float] | None = None
-    rubber: str = "kelvin"
-    loss_factor: float = 0.0
-    reference_frequency: float = 25.0
-
-    def law(self, k: float, c: float, ratio: float) -> MountLaw:
-        """The mount law of a vertical stiffness ``k``, damping ``c`` (all directions) and ratio."""
-        return MountLaw((k * self.longitudinal_ratio, k * self.lateral_ratio, k), (c, c, c), ratio, self.rubber,
-                        self.loss_factor, self.reference_frequency)
-
-    def inertia(self, mass: float, pitch: float, given) -> tuple[float, float, float]:
-        if given is not None:
-            return (float(given[0]), float(pitch), float(given[1]))
-        # a box whose pitch inertia is the file's: Iyy = m (a² + d²)/12; take Ixx from the width, Izz = Ixx + Iyy - m d²/6
-        d = 2 * self.unit_depth
-        ixx = mass * ((2 * self.half_width) ** 2 + d * d) / 12
-        return (ixx, float(pitch), max(ixx + pitch - mass * d * d / 6, 0.1 * pitch))
+# the vehicle-file layout of units lives in railvib.models.unit_layout; its names are found here too
+_LAYOUT_NAMES = ("UnitGeometry", "UnitLayout", "rigid_base_frequencies", "rigid_base_model", "unit_geometry",
+                 "units_for_vehicle")
 
 
-def units_for_vehicle(spec, carbody_point, layout: UnitLayout | None = None,
-                      floor_height: float = FLOOR_HEIGHT) -> EquipmentParts:
-    """3D units of all the spec's equipment, mounted on the carbody, for a 3D vehicle model.
+def __getattr__(name: str):
+    if name in _LAYOUT_NAMES:
+        from railvib.models import unit_layout
 
-    Parameters
-    ----------
-    spec
-        A vehicle spec with ``equipment`` (and ``carbody.length``).
-    carbody_point
-        ``carbody_point(X, y, h) -> PointRef`` on the carbody at ``X`` forward of its centre, ``y`` left,
-        ``h`` above the rail (e.g. :meth:`railvib.models.vehicle3d._Geometry.point` with ``"carbody"``).
-    layout
-        The choices a vertical file leaves open (one layout for all units).
-    floor_height
-        Height above the rail of the floor underside the mounts hang from, m.
-
-    Returns
-    -------
-    EquipmentParts
-        Bodies ``NAME`` (six DOF) and ``NAME.frame``, their mounts, force inputs ``force:NAME`` (z),
-        ``force.x:NAME``, ``force.y:NAME``, and points.
-    """
-    lay = UnitLayout() if layout is None else layout
-    half_l = spec.carbody.length / 2
-    bodies, elements, branches, forces, points = [], [], [], [], {}
-    for eq in spec.equipment:
-        X = half_l - eq.position
-        a = eq.mount_spacing / 2 if lay.half_length is None else lay.half_length
-        ref = carbody_point(X, lay.y, floor_height)  # the carbody frame: offsets from its cg
-        base_cg = np.asarray((X, lay.y, floor_height)) - np.asarray(ref.r)
-        floor = [(X + sx * a, lay.y + sy * lay.half_width, floor_height) for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
-        unit = RigidUnit(eq.name, eq.mass, lay.inertia(eq.mass, eq.pitch_inertia, lay.unit_inertia_xz),
-                         (X, lay.y, floor_height - lay.unit_depth))
-        law1 = lay.law(eq.mount_stiffness, eq.mount_damping, eq.dynamic_stiffness_ratio)
-        if eq.frame is None:
-            parts = equipment_parts(unit, "carbody", Stage(tuple(floor), law1), base_cg=base_cg)
-        else:
-            fr = eq.frame
-            frame = RigidUnit(f"{eq.name}.frame", fr.mass, lay.inertia(fr.mass, fr.pitch_inertia, lay.frame_inertia_xz),
-                              (X, lay.y, floor_height - lay.frame_depth))
-            af = eq.frame_spacing / 2 if lay.half_length is None else lay.half_length
-            floor2 = [(X + sx * af, lay.y + sy * lay.half_width, floor_height) for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
-            stage1 = Stage(tuple((p[0], p[1], floor_height - lay.mount_depth) for p in floor), law1)
-            stage2 = Stage(tuple(floor2), lay.law(fr.mount_stiffness, fr.mount_damping, fr.dynamic_stiffness_ratio))
-            parts = equipment_parts(unit, "carbody", stage1, frame=frame, frame_mounts=stage2, base_cg=base_cg)
-        for p in floor + (floor2 if eq.frame is not None else []):  # the host checks its points (on the body)
-            carbody_point(*p)
-        bodies += parts.bodies
-        elements += parts.elements
-        branches += parts.branches
-        forces += parts.forces
-        points.update(parts.points)
-    return EquipmentParts(tuple(bodies), tuple(elements), tuple(branches), points, tuple(forces))
+        return getattr(unit_layout, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -2,8 +2,9 @@
 
 Bodies: ``carbody`` (six rigid DOFs and flexible modes: the analytic 3D beam or FE modes, see
 :mod:`railvib.models.carbody3d`), ``bogie1`` (front) and ``bogie2`` (six DOFs each), ``wheelset1`` …
-``wheelset4`` (front first) with lateral ``y`` and yaw ``rz``; equipment units keep the vertical model's
-``z``, ``ry`` on vertical mounts. A wheelset runs at constant speed (no longitudinal or spin DOF); its
+``wheelset4`` (front first) with lateral ``y`` and yaw ``rz``; equipment units (and their frames) with
+six DOFs each on four 3D rubber mounts per stage under the floor (:mod:`railvib.models.unit_layout`;
+inputs ``force:UNIT``, ``force.x:UNIT``, ``force.y:UNIT`` at the unit's centre of gravity). A wheelset runs at constant speed (no longitudinal or spin DOF); its
 vertical motion and roll follow the rails (rigid vertical contact) and its rolling-radius difference::
 
     z_w = z_v − (λ/2) g,     φ_w = (λ/l0)(y_w − y_a) + c/(2 l0)
@@ -29,7 +30,10 @@ preload of the air springs and axle boxes adds its gravity stiffness to the bodi
 
 ``plane="vertical"`` restrains the out-of-plane and longitudinal DOFs and the wheelsets (the yaw and
 lateral dampers then do nothing and are left out): what is left is the vertical model's DOFs (bounce,
-pitch, vertical bending).
+pitch, vertical bending). A unit keeps its bounce and pitch; its four mounts give it twice the vertical
+model's mount stiffness (whose two mount points have one mount's stiffness each), and their
+longitudinal stiffness, acting at the floor away from the unit's centre of gravity, adds pitch
+stiffness the vertical model lacks (as the air springs' does).
 """
 
 from __future__ import annotations
@@ -42,12 +46,12 @@ import numpy as np
 from railvib.contact import WheelsetContact, creep_coefficients, hertz_contact, tread_curvatures
 from railvib.core.assembly import Model
 from railvib.core.body import RIGID_DOFS, Body
-from railvib.core.elements import DIRECTIONS, MaxwellBranch, PointForce, PointRef, SpringDamper
+from railvib.core.elements import DIRECTIONS, MaxwellBranch, PointRef, SpringDamper
 from railvib.core.system import Input, LinearSystem, Output
 from railvib.errors import AnalysisError, ModelError
 from railvib.models.carbody3d import carbody_basis
 from railvib.models.preload import geometric_stiffness, static_preloads
-from railvib.models.vertical import _equipment
+from railvib.models.unit_layout import units_for_vehicle
 from railvib.spec.vehicle3d import Vehicle3DSpec
 
 PLANES = ("3d", "vertical")
@@ -272,14 +276,13 @@ def _core_model(spec: Vehicle3DSpec, geo: _Geometry, plane: str, base_dir=None) 
     for b in bodies[1:]:
         points[b.name] = PointRef(b.name, (0.0, 0.0, 0.0))
     elements, branches, bars = _elements(spec, geo, plane)
-    forces = []
-    for eq in spec.equipment:
-        b, e, p = _equipment(eq, cb.length)
-        bodies += b
-        elements += e
-        points.update(p)
-        forces.append(PointForce(f"force:{eq.name}", PointRef(eq.name, (0.0, 0.0, 0.0))))
-    model = Model(tuple(bodies), tuple(elements), tuple(forces), (), points,
+    # equipment: six-DOF units (and frames) on four 3D mounts per stage under the floor
+    units = units_for_vehicle(spec, partial(geo.point, "carbody"), floor_height=c3.floor_height)
+    bodies += units.bodies
+    elements += units.elements
+    branches += units.branches
+    points.update(units.points)
+    model = Model(tuple(bodies), tuple(elements), units.forces, (), points,
                   locate=partial(_locate, length=cb.length), branches=tuple(branches))
     return model, bars
 

@@ -123,6 +123,28 @@ class FrameSpec:
     mount_spacing: float | None = key(
         default=None, unit="m", check="positive", doc="spacing of the frame's mount points (default: the unit's)"
     )
+    # 3D layout (3D vehicles only; the vertical model ignores these keys; docs/vehicle3d-file.md)
+    cg_below_floor: float | None = key(
+        default=None, unit="m", check="nonnegative",
+        doc="3D: the frame's centre of gravity below the floor underside its mounts hang from (default 0.1)")
+    unit_mounts_below_floor: float | None = key(
+        default=None, unit="m", check="nonnegative",
+        doc="3D: plane of the unit's mounts on the frame, below the floor underside (default 0.15)")
+    mount_width: float | None = key(
+        default=None, unit="m", check="positive",
+        doc="3D: lateral distance between the frame's left and right mounts (default: the unit's mount_width)")
+    lateral_stiffness_ratio: float | None = key(
+        default=None, check="nonnegative",
+        doc="3D: lateral/vertical static stiffness of each frame mount (default: the unit's ratio)")
+    longitudinal_stiffness_ratio: float | None = key(
+        default=None, check="nonnegative",
+        doc="3D: longitudinal/vertical static stiffness of each frame mount (default: the unit's ratio)")
+    roll_inertia: float | None = key(
+        default=None, unit="kg m^2", check="positive",
+        doc="3D: frame roll inertia I_xx (default: the box rule of docs/vehicle3d-file.md)")
+    yaw_inertia: float | None = key(
+        default=None, unit="kg m^2", check="positive",
+        doc="3D: frame yaw inertia I_zz (default: the box rule)")
 
 
 @dataclass(frozen=True)
@@ -144,6 +166,29 @@ class EquipmentSpec:
     running_frequency: float | None = key(default=None, unit="Hz", check="positive",
                                           doc="rotor running frequency; the report warns where it or an order meets a "
                                               "carbody bending mode")
+    # 3D layout (3D vehicles only; the vertical model ignores these keys; docs/vehicle3d-file.md)
+    lateral_offset: float | None = key(
+        default=None, unit="m",
+        doc="3D: y of the unit's centre (and of its mounts' centre), positive to the left (default 0, the centreline)")
+    cg_below_floor: float | None = key(
+        default=None, unit="m", check="nonnegative",
+        doc="3D: the unit's centre of gravity below the floor underside (default 0.4)")
+    mount_width: float | None = key(
+        default=None, unit="m", check="positive",
+        doc="3D: lateral distance between the left and right mounts; the unit stands on four mounts at "
+            "(x +- mount_spacing/2, y +- mount_width/2), each of mount_stiffness in z (default 0.8)")
+    lateral_stiffness_ratio: float | None = key(
+        default=None, check="nonnegative",
+        doc="3D: lateral/vertical static stiffness (and damping) of each mount (default 1.0, isotropic)")
+    longitudinal_stiffness_ratio: float | None = key(
+        default=None, check="nonnegative",
+        doc="3D: longitudinal/vertical static stiffness (and damping) of each mount (default 1.0, isotropic)")
+    roll_inertia: float | None = key(
+        default=None, unit="kg m^2", check="positive",
+        doc="3D: unit roll inertia I_xx (default: a box as wide as mount_width and 2 cg_below_floor deep)")
+    yaw_inertia: float | None = key(
+        default=None, unit="kg m^2", check="positive",
+        doc="3D: unit yaw inertia I_zz (default: the same box, whose pitch inertia is pitch_inertia)")
 
     @property
     def frame_spacing(self) -> float:
