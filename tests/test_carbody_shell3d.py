@@ -9,7 +9,13 @@ import scipy.linalg
 from railvib.analysis.modes import modal_analysis
 from railvib.errors import SpecError
 from railvib.fe.reduction import guyan
-from railvib.models.carbody_shell3d import OffsetShapes, interface_rows, reduced_shell, shell_mesh, shell_rigid_properties
+from railvib.models.carbody_shell3d import (
+    OffsetShapes,
+    interface_rows,
+    reduced_shell,
+    shell_mesh,
+    shell_rigid_properties,
+)
 from railvib.models.vehicle3d import vehicle3d
 from railvib.spec import load_vehicle, with_values
 
@@ -67,7 +73,7 @@ def test_rotations_are_rigid_rotations_and_the_offset_rule_is_exact_for_them(spe
     # the FE rotations are the global rotation vector: the rigid motion stores no energy
     assert abs(vec @ red.stiffness @ vec) < 1e-12 * np.abs(red.stiffness).max() * (vec @ vec)
     # the rigid modes of the reduced model are such motions too (translations fit exactly by t + w x r)
-    lam, phi = scipy.linalg.eigh(red.stiffness, red.mass)
+    _, phi = scipy.linalg.eigh(red.stiffness, red.mass)
     for j in range(6):
         uj, thj = phi[red.layout, j], phi[red.rotation_layout, j]
         w = thj.mean(axis=0)

@@ -4,73 +4,78 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.linalg
 
 from railvib.analysis.frequency_response import frequency_response
 from railvib.analysis.modes import modal_analysis
 from railvib.analysis.time_response import time_response
 from railvib.core.system import OutputSet
+from railvib.errors import SpecError
 from railvib.evaluation.isolation import two_stage_frequencies
+from railvib.models.carbody_shell3d import reduced_shell, shell_rigid_properties
 from railvib.spec import load_vehicle, with_values
 from railvib.studies import STUDIES
-from railvib.studies.section4_model import (
-    EquipmentLayout,
-    equipment_points,
-    reduced_carbody,
-    section4_vehicle,
-    suspension_points,
-)
+from railvib.studies.section4_model import EquipmentLayout, floor_output, section4_host, table2
 
 COARSE = {"element_size": 1.25, "stations": 5, "n_modes": 8}
+COARSE_KEYS = {"carbody3d.shell_element_size": 1.25, "carbody3d.shell_stations": 5, "carbody3d.shell_modes": 8}
 
 
 @pytest.fixture(scope="module")
 def spec():
-    return load_vehicle("paper-3d")
+    return with_values(load_vehicle("paper-3d"), COARSE_KEYS)
 
 
 @pytest.fixture(scope="module")
-def carbody(spec):
-    lay = EquipmentLayout()
-    return reduced_carbody(suspension_points(spec, spec.carbody.length / 2) + equipment_points(spec, lay), **COARSE)
+def host(spec):
+    return section4_host(spec)
 
 
-def test_preset_is_the_papers_case(spec):
+def test_preset_is_the_papers_case_on_the_shell_carbody(spec):
     eq = spec.unit("waste-unit")
     assert (eq.mass, eq.frame.mass, eq.frame.mount_stiffness, eq.dynamic_stiffness_ratio, spec.design_speed) == \
         (120.0, 20.0, 5e5, 1.45, 250.0)
     assert "section4" in STUDIES
+    preset = load_vehicle("paper-3d")
+    assert (preset.carbody3d.flexibility, preset.carbody3d.shell_reduction) == ("shell", "guyan")
+    # the rigid carbody of the preset is the shell's (mass and cg do not depend on the mesh; the lumped
+    # inertias change by ~3 % from the preset's 0.75 m mesh to this 1.25 m one)
+    rp = shell_rigid_properties(spec)
+    assert spec.carbody.mass == pytest.approx(rp["mass"], rel=1e-6)
+    assert spec.carbody3d.cg_height == pytest.approx(rp["cg_height"], abs=1e-3)
+    for got, want in ((spec.carbody3d.roll_inertia, rp["inertia"][0, 0]), (spec.carbody.pitch_inertia, rp["inertia"][1, 1]),
+                      (spec.carbody3d.yaw_inertia, rp["inertia"][2, 2])):
+        assert got == pytest.approx(want, rel=0.04)
 
 
-def test_carbody_rigid_data_and_reduction(carbody):
-    # the rigid mass and inertia are the FE model's; the reduced frequencies are upper bounds (Rayleigh-Ritz)
-    assert carbody.mass == pytest.approx(34846.754, rel=1e-6)
-    assert np.all(np.linalg.eigvalsh(carbody.inertia) > 0)
-    c = carbody.comparison
+def test_table2_reduction_is_an_upper_bound(spec):
+    sh = table2(spec)
+    c = sh.comparison
+    assert sh.mass == pytest.approx(34846.754, rel=1e-6)
     assert np.all(c.reduced_hz >= c.original_hz * (1 - 1e-9))
     assert np.all(c.mac_diagonal[:4] > 0.9)
-    # the basis reproduces the reduced modes: a free carbody alone has exactly those frequencies
-    from railvib.core.assembly import Model
-    from railvib.core.body import RIGID_DOFS, Body
-
-    free = Model((Body("carbody", carbody.mass, carbody.inertia, RIGID_DOFS, carbody.basis),), ()).assemble()
-    w2 = scipy.linalg.eigh(free.k, free.m, eigvals_only=True)
-    np.testing.assert_allclose(np.sqrt(np.clip(w2[6:], 0, None)) / (2 * np.pi), carbody.basis.frequencies_hz, rtol=1e-9)
+    # the vehicle's basis holds exactly the reduced modes
+    np.testing.assert_allclose(reduced_shell(spec).frequencies_hz, c.reduced_hz[:8], rtol=1e-9)
 
 
-def test_vehicle_unit_frequency_against_two_stage_series(spec, carbody):
+def test_missing_shell_points_are_an_error(spec):
+    with pytest.raises(SpecError, match="section4 needs the floor point x=16, y=0.6"):
+        section4_host(with_values(spec, {"carbody3d.shell_points": [1.0, 0.0]}))
+
+
+def test_vehicle_unit_frequency_against_two_stage_series(spec, host):
     # with a very stiff carbody attachment scale the unit's bounce tends to the two-stage series answer
     spec60 = with_values(spec, {"equipment.waste-unit.mount_stiffness": 60e3})
-    veh = section4_vehicle(spec60, carbody=carbody)
-    system = veh.model.assemble()
+    system = host.system(spec60)
     assert system.n_internal == 6  # 4 yaw dampers, 2 lateral dampers
+    assert any(d.startswith("wheelset1.") for d in system.dofs)  # the contact vehicle
     modes = modal_analysis(system)
     f_bounce = modes.frequency_hz[modes.find("waste-unit bounce")]
     series = two_stage_frequencies(120.0, 20.0, 4 * 60e3 * 1.45, 4 * 5e5 * 1.45)[0]
     assert f_bounce == pytest.approx(series, rel=0.02)  # carbody 250x heavier: its mobility shifts it little
     assert f_bounce == pytest.approx(8.0, rel=0.05)  # the paper's 8 Hz
     # modal and direct FRF agree, and the time response of a 25 Hz unbalance reaches the FRF's steady state
-    out = system.output_set(["acceleration.y:floor", "acceleration.z:waste-unit", "force.y:waste-unit.mounts"])
+    floor = floor_output(spec, EquipmentLayout())
+    out = system.output_set([f"acceleration.y:{floor}", "acceleration.z:waste-unit", "force.y:waste-unit.mounts"])
     f = np.linspace(1.0, 40.0, 60)
     hm = frequency_response(system, ["force.y:waste-unit"], out, f)
     hd = frequency_response(system, ["force.y:waste-unit"], out, f, method="direct")["H"].values
@@ -107,8 +112,9 @@ def test_study_runs_coarse_and_findings_come_from_data(monkeypatch):
     texts = [f.claim for f in r.findings]
     assert any("8 Hz" in t for t in texts) and any("Table 2" in t for t in texts)
     assert r.findings[0].holds  # 8 Hz at 60 kN/m within 5 %
-    # the cross-check on the contact vehicle (analytic beam carbody) sees the same suspension frequency
-    assert ds["frequency_bounce_vehicle3d"].values[0] == pytest.approx(ds["frequency_bounce"].values[0], rel=0.02)
+    # the cross-check with the analytic beam carbody sees the same suspension frequency at 60 kN/m
+    assert ds["frequency_bounce_beam"].values[0] == pytest.approx(ds["frequency_bounce"].values[0], rel=0.02)
+    assert ds.attrs["rotations"] == 1 and ds.attrs["method"] == "guyan"
     # findings follow the data: move the bounce frequency and the verdict changes
     fake = {**r.data, "fig13_14_unbalance": ds.assign(frequency_bounce=ds["frequency_bounce"] * 1.2,
                                                        frequency_bounce_rigid_base=ds["frequency_bounce_rigid_base"] * 1.2)}

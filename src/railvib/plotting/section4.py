@@ -22,9 +22,9 @@ def accelerations(ds):
         for q, label in _PLACES:
             ax.semilogy(k, ds[f"acceleration_{q}_{d}"].values, marker="o", ms=3, label=label)
         for q, label in _PLACES:
-            if f"acceleration_{q}_{d}_vehicle3d" in ds:
-                ax.semilogy(k, ds[f"acceleration_{q}_{d}_vehicle3d"].values, ls="--", lw=0.9,
-                            label=f"{label} (vehicle3d, beam carbody)")
+            if f"acceleration_{q}_{d}_beam" in ds:
+                ax.semilogy(k, ds[f"acceleration_{q}_{d}_beam"].values, ls="--", lw=0.9,
+                            label=f"{label} (beam carbody)")
         ax.set_xlabel("k1 per mount, static (kN/m)")
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)

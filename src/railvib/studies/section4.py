@@ -1,9 +1,12 @@
 """The seed paper's Section 4.2–4.3 (Fig. 13–16, Table 2) in 3D: a two-stage unit under an FE carbody at 250 km/h.
 
-Vehicle: preset ``paper-3d`` built by :func:`railvib.studies.section4_model.section4_vehicle` (Guyan-reduced
-shell carbody, six-DOF bogies, 3D suspensions with Maxwell yaw and lateral dampers, the wheelsets
-following the rails; the 120 kg unit on a 20 kg frame, four 3D mounts per stage). The unit's static
-vertical stiffness per mount k1 is swept; the frame's stays 500 kN/m, both with the ratio 1.45.
+Vehicle: preset ``paper-3d`` on railvib's 3D vehicle (:func:`railvib.models.vehicle3d.vehicle3d`: wheel–rail
+contact at the design speed, six-DOF bogies, 3D suspensions with Maxwell yaw and lateral dampers) with
+the built-in shell carbody reduced by Guyan (as the paper; Craig–Bampton with ``method``) to interface
+nodes with their rotations (``carbody3d.flexibility = "shell"``, :mod:`railvib.models.carbody_shell3d`);
+the 120 kg unit on a 20 kg frame, four 3D mounts per stage, attached to it
+(:mod:`railvib.studies.section4_model`). The unit's static vertical stiffness per mount k1 is swept; the
+frame's stays 500 kN/m, both with the ratio 1.45.
 
 * Fig. 13–14 (no track irregularity): steady response to a 25 Hz unbalance rotating in the horizontal
   plane (``F_x = U ω² cos ωt``, ``F_y = U ω² sin ωt``, U from the preset): acceleration amplitudes of
@@ -13,6 +16,7 @@ vertical stiffness per mount k1 is swept; the frame's stays 500 kN/m, both with 
   alignment, each axle delayed by its position) plus the same unbalance: floor accelerations above the
   unit, and the Welch spectrum of the lateral one.
 * Table 2: the shell carbody's free–free modes against the reduced (substructure) model's.
+* Cross-check (``cross_check``): the same vehicle and unit with the analytic 3D beam carbody of the preset.
 """
 
 from __future__ import annotations
@@ -25,18 +29,11 @@ from railvib.analysis.frequency_response import frequency_response
 from railvib.analysis.modes import modal_analysis
 from railvib.analysis.static import static_deflections
 from railvib.analysis.time_response import check_time_step, time_response
-from railvib.core.assembly import DisplacementInput, Model
 from railvib.errors import SpecError
+from railvib.models.unit_layout import rigid_base_model
 from railvib.spec import load_vehicle, with_values
 from railvib.studies.common import Finding, StudyResult
-from railvib.studies.section4_model import (
-    EquipmentLayout,
-    equipment_points,
-    reduced_carbody,
-    section4_vehicle,
-    suspension_points,
-    unit_parts,
-)
+from railvib.studies.section4_model import EquipmentLayout, floor_output, section4_host, table2
 from railvib.track.spectra import spectrum
 from railvib.track.synthesis import synthesize_profile
 
@@ -50,8 +47,8 @@ PAPER = {"f_60": 8.0, "f_150": 12.0, "resonance_k": 150e3, "recommended": (300e3
 PLACES = ("unit", "frame", "floor")
 
 
-def _targets(unit: str) -> dict[str, str]:
-    return {"unit": unit, "frame": f"{unit}.frame", "floor": "floor"}
+def _targets(unit: str, floor: str) -> dict[str, str]:
+    return {"unit": unit, "frame": f"{unit}.frame", "floor": floor}
 
 
 MOTIONS = ("bounce", "lateral", "longitudinal", "roll", "pitch", "yaw")
@@ -65,8 +62,8 @@ def _unit_frequencies(modes, unit: str) -> dict[str, float]:
     return out
 
 
-def _track_inputs(spec, veh, t: np.ndarray, speed: float, seed: int) -> dict[str, np.ndarray]:
-    xw = np.asarray(veh.wheelset_x)
+def _track_inputs(wheelset_x, t: np.ndarray, speed: float, seed: int) -> dict[str, np.ndarray]:
+    xw = np.asarray(wheelset_x)
     span = float(xw.max() - xw.min())
     length = speed * (t[-1] - t[0]) + span + 10.0
     out = {}
@@ -78,18 +75,30 @@ def _track_inputs(spec, veh, t: np.ndarray, speed: float, seed: int) -> dict[str
     return out
 
 
-def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int = 13, n_modes: int = 12,
-        method: str = "guyan", stiffnesses=K1, time_stiffnesses=TIME_K1, duration: float = 6.0,
-        dt: float = 1e-3, seed: int = 4, layout: EquipmentLayout | None = None, cross_check: bool = True) -> StudyResult:
-    """Run the study (the keywords make it small for tests; the defaults are the study's)."""
+def run(preset: str = "paper-3d", *, element_size: float | None = None, stations: int | None = None,
+        n_modes: int | None = None, method: str | None = None, stiffnesses=K1, time_stiffnesses=TIME_K1,
+        duration: float = 6.0, dt: float = 1e-3, seed: int = 4, layout: EquipmentLayout | None = None,
+        cross_check: bool = True, compare_methods: bool = True) -> StudyResult:
+    """Run the study. ``element_size``, ``stations``, ``n_modes``, ``method`` override the preset's
+    ``carbody3d.shell_*`` keys (small values make it fast for tests); ``compare_methods`` adds the other
+    reduction (Craig–Bampton for Guyan and back) to Table 2; the other keywords are the study's."""
     spec = load_vehicle(preset)
     if not hasattr(spec, "secondary3d") or not spec.equipment or spec.equipment[0].frame is None:
         raise SpecError(f"vehicle {preset!r}: section4 needs a 3D vehicle whose first unit is two-stage (a frame)")
+    if spec.carbody3d.flexibility != "shell":
+        raise SpecError(f"vehicle {preset!r}: carbody3d.flexibility={spec.carbody3d.flexibility!r}, section4 "
+                        "expects 'shell' (the FE carbody in the vehicle)")
+    over = {"shell_element_size": element_size, "shell_stations": stations, "shell_modes": n_modes,
+            "shell_reduction": method}
+    spec = with_values(spec, {f"carbody3d.{k}": v for k, v in over.items() if v is not None})
+    c3 = spec.carbody3d
     lay = EquipmentLayout() if layout is None else layout
     unit = spec.equipment[0].name
     key = f"equipment.{unit}.mount_stiffness"
-    car = reduced_carbody(suspension_points(spec, spec.carbody.length / 2) + equipment_points(spec, lay),
-                          element_size=element_size, stations=stations, n_modes=n_modes, method=method)
+    host = section4_host(spec, lay)
+    shell = table2(spec)
+    floor = floor_output(spec, lay)
+    targets = _targets(unit, floor)
     speed = spec.design_speed / 3.6
     u = spec.equipment[0].unbalance or 0.02
     w_u = 2 * np.pi * UNBALANCE_HZ
@@ -104,26 +113,22 @@ def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int =
     tk = [float(k) for k in time_stiffnesses]
     hist = np.zeros((len(tk), t.size, 2))
     carbody_modes = None
-    cross = _CrossCheck(spec, lay) if cross_check else None
+    cross = _CrossCheck(spec, lay, floor) if cross_check else None
     for i, k in enumerate(ks):
         spec_k = with_values(spec, {key: k})
-        veh = section4_vehicle(spec_k, layout=lay, carbody=car)
-        system = veh.model.assemble()
+        system = host.system(spec_k)
         modes = modal_analysis(system)
         if carbody_modes is None:
             carbody_modes = [(float(f), lab) for f, lab in zip(modes.frequency_hz, modes.labels)
                              if lab.startswith("carbody ") and "1st" in lab]
         for m, f in _unit_frequencies(modes, unit).items():
             freq_vehicle[m][i] = f
-        n = len(car.points)
-        parts = unit_parts(spec_k, car, slice(n - 5, n - 1), lay, base=None, base_input="ground")
-        ground = Model(parts.bodies, parts.elements, parts.forces, (DisplacementInput("ground"),), parts.points,
-                       branches=parts.branches)
+        ground = rigid_base_model(spec_k.equipment[0], spec.carbody.length, lay, c3.floor_height)
         for m, f in _unit_frequencies(modal_analysis(ground.assemble()), unit).items():
             freq_rigid[m][i] = f
         defl = static_deflections(ground)
         deflection[i] = [max(d.deflection for d in defl if d.group == g) for g in (f"{unit}.stage1", f"{unit}.mounts")]
-        names = [f"acceleration.{d}:{_targets(unit)[q]}" for q in PLACES for d in "xyz"]
+        names = [f"acceleration.{d}:{targets[q]}" for q in PLACES for d in "xyz"]
         names += [f"force.{d}:{unit}.{g}" for g in ("stage1", "mounts") for d in "yz"]
         h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(names),
                                [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
@@ -133,72 +138,65 @@ def run(preset: str = "paper-3d", *, element_size: float = 0.75, stations: int =
         for j, g in enumerate(list(force)):
             force[g][i] = resp[len(amp) + j]
         if cross is not None:
-            cross.add(spec_k, k, u, w_u)
+            cross.add(spec_k, u, w_u)
         if k in tk:
             check_time_step(system, dt, max_frequency=0.1 / dt)
-            w = _track_inputs(spec_k, veh, t, speed, seed)
+            w = _track_inputs(host.wheelset_x, t, speed, seed)
             w[f"force.x:{unit}"] = u * w_u**2 * np.cos(w_u * t)
             w[f"force.y:{unit}"] = u * w_u**2 * np.sin(w_u * t)
             ins = list(w)
-            y = time_response(system, system.output_set(["acceleration.z:floor", "acceleration.y:floor"]), t,
+            y = time_response(system, system.output_set([f"acceleration.z:{floor}", f"acceleration.y:{floor}"]), t,
                               np.column_stack([w[n_] for n_ in ins]), inputs=ins)["y"].values
             hist[tk.index(k)] = y
-    data = _datasets(ks, tk, t, hist, amp, force, freq_vehicle, freq_rigid, deflection, car, carbody_modes, dt,
+    data = _datasets(ks, tk, t, hist, amp, force, freq_vehicle, freq_rigid, deflection, shell, carbody_modes, dt,
                      None if cross is None else cross.values,
-                     {"unbalance_kgm": u, "speed_kmh": spec.design_speed, "track": TRACK, "method": method,
-                          "element_size": element_size, "fe_dofs": car.n_dof, "interface_nodes": car.n_interface})
+                     {"unbalance_kgm": u, "speed_kmh": spec.design_speed, "track": TRACK, "method": c3.shell_reduction,
+                      "element_size": c3.shell_element_size, "fe_dofs": shell.n_dof,
+                      "interface_nodes": shell.n_interface, "rotations": int(c3.shell_rotations)},
+                     other=table2(with_values(spec, {"carbody3d.shell_reduction": next(
+                         m for m in ("guyan", "craig-bampton") if m != c3.shell_reduction)})) if compare_methods else None)
     notes = (
-        ("vehicle: railvib's rail-driven 3D vehicle (studies/section4_model.py): Guyan-reduced shell carbody "
-        f"({car.n_dof} DOFs, {car.n_interface} interface nodes, element {element_size:g} m, FE mass "
-        f"{car.mass / 1e3:.1f} t), six-DOF bogies, air springs, traction rods, Maxwell yaw and lateral dampers, "
-        "primary per axle box; the wheelsets follow the rails (no creep forces; the 3D vehicle of "
-        "railvib.models.vehicle3d takes FE modes only at modal-file nodes, and the shell's reduced nodes lie "
-        "on the box surface while its suspension brackets hang below the floor)"),
+        ("vehicle: railvib's 3D vehicle (models/vehicle3d.py) with wheel-rail contact at the design speed and the "
+         f"built-in shell carbody ({shell.n_dof} DOFs, element {c3.shell_element_size:g} m, FE mass "
+         f"{shell.mass / 1e3:.1f} t) reduced by {c3.shell_reduction} to {shell.n_interface} interface nodes "
+         f"({'with' if c3.shell_rotations else 'without'} their rotations), {c3.shell_modes} reduced modes; "
+         "suspension brackets below the floor carried by the rigid offset u + theta x r of their floor node "
+         "(models/carbody_shell3d.py); the unit attached in 3D (core.coupling.attach)"),
         (f"unbalance U = {u:g} kg m rotating in the horizontal plane at {UNBALANCE_HZ:g} Hz; mounts isotropic "
-        f"(kx = ky = kz x {lay.lateral_ratio:g}), unit {lay.y:g} m left of the centreline at x = "
-        f"{spec.equipment[0].position:g} m, its cg {lay.unit_depth:g} m below the floor; rubber '{lay.rubber}'"),
+         f"(kx = ky = kz x {lay.lateral_ratio:g}), unit {lay.y:g} m left of the centreline at x = "
+         f"{spec.equipment[0].position:g} m, its cg {lay.unit_depth:g} m below the floor; rubber '{lay.rubber}'"),
         (f"track: {TRACK} vertical profile and alignment at {spec.design_speed:g} km/h, seed {seed}, "
-        f"{duration:g} s at dt = {dt:g} s; spectra by Welch (2 s segments) after the first second"),
+         f"{duration:g} s at dt = {dt:g} s; spectra by Welch (2 s segments) after the first second"),
     )
     return StudyResult("section4", "two-stage unit under an FE carbody in 3D at 250 km/h (paper Fig. 13-16, Table 2)",
                        data, findings(data), figures=_figures(data), notes=notes)
 
 
 class _CrossCheck:
-    """The same unit on railvib's 3D vehicle with wheel-rail contact (analytic 3D beam carbody), at speed."""
+    """The same vehicle and unit with the preset's analytic 3D beam carbody instead of the shell."""
 
-    def __init__(self, spec, lay: EquipmentLayout) -> None:
-        from railvib.models.vehicle3d import vehicle3d
-
-        self.spec, self.lay = spec, lay
-        self.veh = vehicle3d(spec.replace(equipment=()))  # the units come back in 3D below
-        self.host = self.veh.system(spec.design_speed / 3.6)
+    def __init__(self, spec, lay: EquipmentLayout, floor: str) -> None:
+        self.beam = with_values(spec, {"carbody3d.flexibility": "beam"})
+        self.host = section4_host(self.beam, lay)
+        self.floor = floor
         self.values: dict[str, list[float]] = {}
 
-    def add(self, spec_k, k: float, u: float, w_u: float) -> None:
-        from railvib.core.coupling import attach
-        from railvib.core.elements import PointRef
-        from railvib.models.equipment3d import FLOOR_HEIGHT, units_for_vehicle
-
-        cg_h = self.spec.carbody3d.cg_height
-        parts = units_for_vehicle(spec_k, lambda x, y, h: PointRef("carbody", (x, y, h - cg_h)), self.lay)
-        system = attach(self.host, lambda p: self.veh.model.point_map(p) @ self.veh.t, parts.bodies, parts.elements,
-                        parts.branches, parts.forces, parts.points)
+    def add(self, spec_k, u: float, w_u: float) -> None:
         unit = spec_k.equipment[0].name
+        spec_b = self.beam.replace(equipment=spec_k.equipment)
+        system = self.host.system(spec_b)
         for m, f in _unit_frequencies(modal_analysis(system), unit).items():
             if m in ("bounce", "lateral"):
                 self.values.setdefault(f"frequency_{m}", []).append(f)
-        x = spec_k.equipment[0].position
         names = {"unit_y": f"acceleration.y:{unit}", "unit_z": f"acceleration.z:{unit}",
-                 "floor_y": f"acceleration.y:carbody@{x:g},{self.lay.y:g},{FLOOR_HEIGHT:g}",
-                 "floor_z": f"acceleration.z:carbody@{x:g},{self.lay.y:g},{FLOOR_HEIGHT:g}"}
+                 "floor_y": f"acceleration.y:{self.floor}", "floor_z": f"acceleration.z:{self.floor}"}
         h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(list(names.values())),
                                [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
         for key, val in zip(names, np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))):
             self.values.setdefault(f"acceleration_{key}", []).append(float(val))
 
 
-def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_modes, dt, cross, attrs):
+def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, shell, carbody_modes, dt, cross, attrs, other=None):
     k_coord = {"k1": ("k1", ks, {"units": "N/m", "long_name": "unit mount stiffness per mount, static vertical"})}
     v = {}
     for q, a in amp.items():
@@ -212,8 +210,8 @@ def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_mode
     v["static_deflection_stage2"] = ("k1", deflection[:, 1], {"units": "m", "long_name": "largest frame mount"})
     for name, vals in (cross or {}).items():
         unit = "Hz" if name.startswith("frequency") else "m/s^2"
-        v[f"{name}_vehicle3d"] = ("k1", np.asarray(vals), {"units": unit, "long_name": "on railvib.models.vehicle3d "
-                                                                                    "(contact, analytic 3D beam carbody)"})
+        v[f"{name}_beam"] = ("k1", np.asarray(vals), {"units": unit, "long_name": "same 3D vehicle, analytic "
+                                                                                    "3D beam carbody"})
     cb = [f for f, _ in carbody_modes]
     steady = xr.Dataset(v, coords=k_coord, attrs={**attrs, "study": "section4", "unbalance_hz": UNBALANCE_HZ,
                                                   "carbody_modes_hz": cb,
@@ -228,7 +226,7 @@ def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_mode
          "psd_y": (("k1", "frequency"), p_w[:, :, 1], {"units": "(m/s^2)^2/Hz"})},
         coords={"k1": ("k1", tk, {"units": "N/m"}), "time": ("time", t, {"units": "s"}),
                 "frequency": ("frequency", f_w, {"units": "Hz"})}, attrs={**attrs, "study": "section4"})
-    c = car.comparison
+    c = shell.comparison
     table = xr.Dataset(
         {"original_hz": ("mode", c.original_hz, {"units": "Hz"}), "reduced_hz": ("mode", c.reduced_hz, {"units": "Hz"}),
          "error_percent": ("mode", c.error_percent, {"units": "%", "long_name": "(original - reduced)/original"}),
@@ -237,6 +235,13 @@ def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, car, carbody_mode
         coords={"mode": np.arange(1, c.original_hz.size + 1)},
         attrs={**attrs, "paper_original_hz": list(PAPER["table2_original"]),
                "paper_substructure_hz": list(PAPER["table2_substructure"])})
+    if other is not None:  # the other reduction of the same interface, for comparison
+        tag = other.method.replace("-", "_")
+        oc = other.comparison
+        table[f"reduced_hz_{tag}"] = ("mode", oc.reduced_hz, {"units": "Hz", "long_name": f"{other.method} substructure"})
+        table[f"error_percent_{tag}"] = ("mode", oc.error_percent, {"units": "%", "long_name": other.method})
+        table[f"mac_{tag}"] = ("mode", oc.mac_diagonal, {"units": "1", "long_name": other.method})
+        table.attrs["other_method"] = other.method
     return {"fig13_14_unbalance": steady, "fig15_16_track": time_ds, "table2_carbody_modes": table}
 
 

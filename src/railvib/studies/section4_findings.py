@@ -122,7 +122,18 @@ def _table2(tab, paper) -> Finding:
                    "-0.14 to -1.05 %)", ok,
                    f"{tab.attrs['method']} ({tab.attrs['interface_nodes']} interface nodes of {tab.attrs['fe_dofs']} "
                    f"DOFs): original/reduced {rows}; labels {', '.join(str(s) for s in tab['label'].values[:n])}; "
-                   f"the paper's carbody: {po} Hz (a different structure)")
+                   f"the paper's carbody: {po} Hz (a different structure)" + _other_method(tab, n))
+
+
+def _other_method(tab, n: int) -> str:
+    m = tab.attrs.get("other_method")
+    if not m:
+        return ""
+    tag = m.replace("-", "_")
+    e = tab[f"error_percent_{tag}"].values
+    k = min(n, e.size)
+    return (f"; {m} on the same interface: first {k} within {np.abs(e[:k]).max():.2f} %, all {e.size} within "
+            f"{np.abs(e).max():.2f} % ({tab.attrs['method']}: {np.abs(tab['error_percent'].values).max():.2f} %)")
 
 
 def _fig15(ts, paper) -> Finding:
@@ -137,7 +148,13 @@ def _fig15(ts, paper) -> Finding:
                    f"maximum at {_kn(ks[i])}, x{rise:.3f} over the larger end; r.m.s. after 1 s: " + ", ".join(f"{_kn(k)} {r:.4f}" for k, r in zip(ks, rms)) + " m/s^2")
 
 
-def _fig16(ts, paper) -> list[Finding]:
+def _modes_near(ds, f: float, width: float = 1.5) -> str:
+    near = [(fm, lab) for fm, lab in zip(ds.attrs["carbody_modes_hz"], ds.attrs["carbody_mode_labels"])
+            if abs(fm - f) <= width]
+    return ", ".join(f"{lab} {fm:.2f} Hz" for fm, lab in near) or f"no carbody mode within {width:g} Hz"
+
+
+def _fig16(ts, paper, ds=None) -> list[Finding]:
     f = ts["frequency"].values
     p = ts["psd_y"].values
     mean = p.mean(axis=0)
@@ -156,7 +173,10 @@ def _fig16(ts, paper) -> list[Finding]:
     return [
         Finding("Fig. 16: the lateral floor spectrum has carbody-mode peaks near 10 and 14.5 Hz that k1 hardly changes",
                 bool(near and spread < 1.3),
-                f"two largest peaks of the mean spectrum in 8-17 Hz: {', '.join(f'{x:.2f}' for x in found)} Hz; "
+                f"two largest peaks of the mean spectrum in 8-17 Hz: {', '.join(f'{x:.2f}' for x in found)} Hz "
+                f"(resolution {f[1] - f[0]:.2f} Hz; PSD {', '.join(f'{mean[j]:.3g}' for j in peaks)} (m/s^2)^2/Hz; "
+                "carbody modes in the vehicle within 1.5 Hz: "
+                + ("; ".join(f"{x:.2f} Hz: {_modes_near(ds, x)}" for x in found) if ds is not None else "n/a") + "); "
                 f"8-17 Hz r.m.s. spread over k1 x{spread:.2f}"),
         Finding("Fig. 16: the 25 Hz line first grows with k1, then drops and levels off", bool(hump),
                 "PSD at 25 Hz: " + ", ".join(f"{_kn(k)} {v:.3g}" for k, v in zip(ks, line)) + " (m/s^2)^2/Hz"),
@@ -164,19 +184,21 @@ def _fig16(ts, paper) -> list[Finding]:
 
 
 def _cross_check(ds, paper) -> Finding | None:
-    if "frequency_bounce_vehicle3d" not in ds:
+    if "frequency_bounce_beam" not in ds:
         return None
-    f60, f150 = _at(ds, "frequency_bounce_vehicle3d", 60e3), _at(ds, "frequency_bounce_vehicle3d", 150e3)
-    ok = abs(f60 / paper["f_60"] - 1) <= 0.05 and abs(f150 / paper["f_150"] - 1) <= 0.05
+    f60, f150 = _at(ds, "frequency_bounce_beam", 60e3), _at(ds, "frequency_bounce_beam", 150e3)
+    s60, s150 = _at(ds, "frequency_bounce", 60e3), _at(ds, "frequency_bounce", 150e3)
+    ok = abs(f60 / s60 - 1) <= 0.05 and abs(f150 / s150 - 1) <= 0.05
     ks = ds["k1"].values
-    fl, fl3 = ds["acceleration_floor_y"].values, ds["acceleration_floor_y_vehicle3d"].values
-    return Finding("Cross-check on railvib's 3D vehicle with wheel-rail contact (vehicle3d, analytic 3D beam carbody): "
-                   "the unit's vertical suspension frequency is 8 Hz at 60 kN/m and 12 Hz at 150 kN/m (within 5 %)",
+    fl, flb = ds["acceleration_floor_y"].values, ds["acceleration_floor_y_beam"].values
+    return Finding("Cross-check with the preset's analytic 3D beam carbody in the same vehicle: the unit's vertical "
+                   "suspension frequency at 60 and 150 kN/m agrees with the shell vehicle's within 5 % (the paper's tolerance)",
                    bool(ok),
-                   f"vehicle3d: {f60:.2f} Hz and {f150:.2f} Hz (shell vehicle: {_at(ds, 'frequency_bounce', 60e3):.2f}, "
-                   f"{_at(ds, 'frequency_bounce', 150e3):.2f} Hz); 25 Hz floor lateral amplitude, vehicle3d vs shell: "
-                   + ", ".join(f"{_kn(k)} {a:.3g}/{b:.3g}" for k, a, b in zip(ks, fl3, fl)) + " m/s^2 (the beam has no "
-                   "local floor flexibility)")
+                   f"beam: {f60:.2f} Hz and {f150:.2f} Hz (shell: {s60:.2f}, {s150:.2f} Hz: {f60 / s60 - 1:+.1%}, "
+                   f"{f150 / s150 - 1:+.1%}; at 150 kN/m the bounce mixes with the carbody's first bending, which the "
+                   "two carbodies place differently); 25 Hz floor lateral "
+                   "amplitude, beam vs shell: " + ", ".join(f"{_kn(k)} {a:.3g}/{b:.3g}" for k, a, b in zip(ks, flb, fl))
+                   + " m/s^2 (the beam has no local floor flexibility)")
 
 
 def all_findings(data: dict[str, xr.Dataset], paper: dict) -> tuple[Finding, ...]:
@@ -187,5 +209,5 @@ def all_findings(data: dict[str, xr.Dataset], paper: dict) -> tuple[Finding, ...
     if cross is not None:
         out.append(cross)
     if ts.sizes["k1"] >= 3:
-        out += [_fig15(ts, paper), *_fig16(ts, paper)]
+        out += [_fig15(ts, paper), *_fig16(ts, paper, ds)]
     return tuple(out)
