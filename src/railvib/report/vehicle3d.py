@@ -1,8 +1,17 @@
-"""Report section of a 3D vehicle: modes at the design speed, hunting stability, vertical and lateral ride.
+"""Report section of a 3D vehicle: modes at the design speed, hunting stability, vertical and lateral ride,
+and every equipment unit in 3D.
 
 Load cases stated in the section: modes at ``design_speed``; stability over
 :data:`STABILITY_SPEEDS_KMH`; ride on :data:`RIDE_TRACK` (all four channels) at ``design_speed`` at the
-floor centre and above both bogie pivots.
+floor centre and above both bogie pivots. Per unit (:func:`unit_results`), at ``design_speed``: its
+six (twelve with a frame) suspension frequencies on a rigid base and its modes on the vehicle; vertical
+and lateral frequency responses and transmissibility to the floor above it (``carbody@X,Y,floor``);
+the steady response to a rotor unbalance ``U`` (the unit's ``unbalance`` key, 0.02 kg m where absent)
+rotating in the horizontal plane, ``Fx = U ω² cos ωt``, ``Fy = U ω² sin ωt``, and, as the vertical
+report does, a vertical ``Fz = U ω² cos ωt``; warnings where any of the unit's rigid-base frequencies
+lies within ±10 % of a carbody flexible mode (bending, torsion, lateral bending, FE) of the vehicle
+without the unit (the absorber's primary system, as :func:`railvib.report.vehicle.reference_bending`),
+or an unbalance order within ±5 % of one of the vehicle's own.
 """
 
 from __future__ import annotations
@@ -17,6 +26,7 @@ from railvib.errors import ModelError
 from railvib.evaluation.ride3d import ride3d
 from railvib.models.vehicle3d import vehicle3d
 from railvib.report.section import Section, html_table
+from railvib.report.units3d import unit_results
 from railvib.spec.vehicle import VehicleSpec
 from railvib.spec.vehicle3d import Vehicle3DSpec
 
@@ -68,7 +78,12 @@ def section(spec: VehicleSpec) -> Section:
                              "a_wb,z (m/s^2)", "N_MV", "rating"],
                             [[p, ix.sperling_vertical, ix.sperling_lateral, ix.rms_wd_x, ix.rms_wd_y, ix.rms_wb_z,
                               ix.n_mv, ix.n_mv_rating] for p, ix in rd.indices.items()]))
-    return Section(key="vehicle3d", title="3D vehicle: modes at speed, hunting stability, lateral ride",
-                   paragraphs=tuple(paras), figures={"root_locus": st.plot},
-                   datasets={"modes3d": modes.data, "stability": st.data, "ride3d_psd": rd.psd},
-                   warnings=tuple(warnings))
+    figures, datasets = {"root_locus": st.plot}, {"modes3d": modes.data, "stability": st.data, "ride3d_psd": rd.psd}
+    for eq in spec.equipment:
+        res = unit_results(spec, eq.name, v, modes)
+        paras += res.paragraphs
+        figures.update(res.figures)
+        datasets.update(res.datasets)
+        warnings += res.warnings
+    return Section(key="vehicle3d", title="3D vehicle: modes at speed, hunting stability, lateral ride, units in 3D",
+                   paragraphs=tuple(paras), figures=figures, datasets=datasets, warnings=tuple(warnings))
