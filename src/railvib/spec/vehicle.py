@@ -126,25 +126,25 @@ class FrameSpec:
     # 3D layout (3D vehicles only; the vertical model ignores these keys; docs/vehicle3d-file.md)
     cg_below_floor: float | None = key(
         default=None, unit="m", check="nonnegative",
-        doc="3D: the frame's centre of gravity below the floor underside its mounts hang from (default 0.1)")
+        doc="3D: the frame's centre of gravity below the floor underside its mounts hang from (absent: 0.1 m)")
     unit_mounts_below_floor: float | None = key(
         default=None, unit="m", check="nonnegative",
-        doc="3D: plane of the unit's mounts on the frame, below the floor underside (default 0.15)")
+        doc="3D: plane of the unit's mounts on the frame, below the floor underside (absent: 0.15 m)")
     mount_width: float | None = key(
         default=None, unit="m", check="positive",
-        doc="3D: lateral distance between the frame's left and right mounts (default: the unit's mount_width)")
+        doc="3D: lateral distance between the frame's left and right mounts (absent: the unit's mount_width)")
     lateral_stiffness_ratio: float | None = key(
         default=None, check="nonnegative",
-        doc="3D: lateral/vertical static stiffness of each frame mount (default: the unit's ratio)")
+        doc="3D: lateral/vertical static stiffness of each frame mount (absent: the unit's ratio)")
     longitudinal_stiffness_ratio: float | None = key(
         default=None, check="nonnegative",
-        doc="3D: longitudinal/vertical static stiffness of each frame mount (default: the unit's ratio)")
+        doc="3D: longitudinal/vertical static stiffness of each frame mount (absent: the unit's ratio)")
     roll_inertia: float | None = key(
         default=None, unit="kg m^2", check="positive",
-        doc="3D: frame roll inertia I_xx (default: the box rule of docs/vehicle3d-file.md)")
+        doc="3D: frame roll inertia I_xx (absent: the box rule of docs/vehicle3d-file.md)")
     yaw_inertia: float | None = key(
         default=None, unit="kg m^2", check="positive",
-        doc="3D: frame yaw inertia I_zz (default: the box rule)")
+        doc="3D: frame yaw inertia I_zz (absent: the box rule)")
 
 
 @dataclass(frozen=True)
@@ -169,26 +169,26 @@ class EquipmentSpec:
     # 3D layout (3D vehicles only; the vertical model ignores these keys; docs/vehicle3d-file.md)
     lateral_offset: float | None = key(
         default=None, unit="m",
-        doc="3D: y of the unit's centre (and of its mounts' centre), positive to the left (default 0, the centreline)")
+        doc="3D: y of the unit's centre (and of its mounts' centre), positive to the left (absent: 0, the centreline)")
     cg_below_floor: float | None = key(
         default=None, unit="m", check="nonnegative",
-        doc="3D: the unit's centre of gravity below the floor underside (default 0.4)")
+        doc="3D: the unit's centre of gravity below the floor underside (absent: 0.4 m)")
     mount_width: float | None = key(
         default=None, unit="m", check="positive",
         doc="3D: lateral distance between the left and right mounts; the unit stands on four mounts at "
-            "(x +- mount_spacing/2, y +- mount_width/2), each of mount_stiffness in z (default 0.8)")
+            "(x +- mount_spacing/2, y +- mount_width/2), each of mount_stiffness in z (absent: 0.8 m)")
     lateral_stiffness_ratio: float | None = key(
         default=None, check="nonnegative",
-        doc="3D: lateral/vertical static stiffness (and damping) of each mount (default 1.0, isotropic)")
+        doc="3D: lateral/vertical static stiffness (and damping) of each mount (absent: 1.0, isotropic)")
     longitudinal_stiffness_ratio: float | None = key(
         default=None, check="nonnegative",
-        doc="3D: longitudinal/vertical static stiffness (and damping) of each mount (default 1.0, isotropic)")
+        doc="3D: longitudinal/vertical static stiffness (and damping) of each mount (absent: 1.0, isotropic)")
     roll_inertia: float | None = key(
         default=None, unit="kg m^2", check="positive",
-        doc="3D: unit roll inertia I_xx (default: a box as wide as mount_width and 2 cg_below_floor deep)")
+        doc="3D: unit roll inertia I_xx (absent: a box as wide as mount_width and 2 cg_below_floor deep)")
     yaw_inertia: float | None = key(
         default=None, unit="kg m^2", check="positive",
-        doc="3D: unit yaw inertia I_zz (default: the same box, whose pitch inertia is pitch_inertia)")
+        doc="3D: unit yaw inertia I_zz (absent: the same box, whose pitch inertia is pitch_inertia)")
 
     @property
     def frame_spacing(self) -> float:
