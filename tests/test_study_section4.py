@@ -9,12 +9,11 @@ from railvib.analysis.frequency_response import frequency_response
 from railvib.analysis.modes import modal_analysis
 from railvib.analysis.time_response import time_response
 from railvib.core.system import OutputSet
-from railvib.errors import SpecError
 from railvib.evaluation.isolation import two_stage_frequencies
 from railvib.models.carbody_shell3d import reduced_shell, shell_rigid_properties
 from railvib.spec import load_vehicle, with_values
 from railvib.studies import STUDIES
-from railvib.studies.section4_model import EquipmentLayout, floor_output, section4_host, table2
+from railvib.studies.section4_model import floor_output, section4_system, table2, unit_layout
 
 COARSE = {"element_size": 1.25, "stations": 5, "n_modes": 8}
 COARSE_KEYS = {"carbody3d.shell_element_size": 1.25, "carbody3d.shell_stations": 5, "carbody3d.shell_modes": 8}
@@ -25,9 +24,6 @@ def spec():
     return with_values(load_vehicle("paper-3d"), COARSE_KEYS)
 
 
-@pytest.fixture(scope="module")
-def host(spec):
-    return section4_host(spec)
 
 
 def test_preset_is_the_papers_case_on_the_shell_carbody(spec):
@@ -57,15 +53,38 @@ def test_table2_reduction_is_an_upper_bound(spec):
     np.testing.assert_allclose(reduced_shell(spec).frequencies_hz, c.reduced_hz[:8], rtol=1e-9)
 
 
-def test_missing_shell_points_are_an_error(spec):
-    with pytest.raises(SpecError, match="section4 needs the floor point x=16, y=0.6"):
-        section4_host(with_values(spec, {"carbody3d.shell_points": [1.0, 0.0]}))
+def test_vehicle_units_equal_units_attached_to_the_vehicle(spec):
+    # the vehicle's own six-DOF units (models/unit_layout via vehicle3d) against the same units attached to
+    # the vehicle without equipment (core.coupling.attach): one system, the same modes
+    from railvib.core.coupling import attach
+    from railvib.core.elements import PointRef
+    from railvib.models.unit_layout import units_for_vehicle
+    from railvib.models.vehicle3d import vehicle3d
+
+    # the same axle loads and no preload gravity stiffness: the attached units' 140 kg then change nothing else
+    loads = spec.axle_loads()
+    spec = with_values(spec, {"gravity_stiffness": False, "wheelsets.axle_load": float(np.mean(loads))})
+    own = modal_analysis(section4_system(spec))
+    bare = vehicle3d(spec.replace(equipment=()))
+    assert bare.n < vehicle3d(spec).n
+    # without equipment the interface lacks the units' nodes: give them back through shell_points
+    pts = [16.0, 0.6, 16.5, 1.0, 16.5, 0.2, 15.5, 1.0, 15.5, 0.2]
+    bare = vehicle3d(with_values(spec, {"carbody3d.shell_points": pts}).replace(equipment=()))
+    cg_h = spec.carbody3d.cg_height
+    parts = units_for_vehicle(spec, lambda x, y, h: PointRef("carbody", (x, y, h - cg_h)), unit_layout(spec),
+                              spec.carbody3d.floor_height)
+    system = attach(bare.system(spec.design_speed / 3.6), lambda p: bare.model.point_map(p) @ bare.t, parts.bodies,
+                    parts.elements, parts.branches, parts.forces, parts.points)
+    other = modal_analysis(system)
+    for label in ("waste-unit bounce", "waste-unit lateral", "waste-unit pitch", "waste-unit.frame bounce"):
+        assert other.frequency_hz[other.find(label)] == pytest.approx(own.frequency_hz[own.find(label)], rel=1e-9)
+    np.testing.assert_allclose(np.sort(other.frequency_hz), np.sort(own.frequency_hz), rtol=1e-9, atol=1e-9)
 
 
-def test_vehicle_unit_frequency_against_two_stage_series(spec, host):
+def test_vehicle_unit_frequency_against_two_stage_series(spec):
     # with a very stiff carbody attachment scale the unit's bounce tends to the two-stage series answer
     spec60 = with_values(spec, {"equipment.waste-unit.mount_stiffness": 60e3})
-    system = host.system(spec60)
+    system = section4_system(spec60)
     assert system.n_internal == 6  # 4 yaw dampers, 2 lateral dampers
     assert any(d.startswith("wheelset1.") for d in system.dofs)  # the contact vehicle
     modes = modal_analysis(system)
@@ -74,7 +93,8 @@ def test_vehicle_unit_frequency_against_two_stage_series(spec, host):
     assert f_bounce == pytest.approx(series, rel=0.02)  # carbody 250x heavier: its mobility shifts it little
     assert f_bounce == pytest.approx(8.0, rel=0.05)  # the paper's 8 Hz
     # modal and direct FRF agree, and the time response of a 25 Hz unbalance reaches the FRF's steady state
-    floor = floor_output(spec, EquipmentLayout())
+    floor = floor_output(spec)
+    assert floor == "carbody@16,0.6,1.25"
     out = system.output_set([f"acceleration.y:{floor}", "acceleration.z:waste-unit", "force.y:waste-unit.mounts"])
     f = np.linspace(1.0, 40.0, 60)
     hm = frequency_response(system, ["force.y:waste-unit"], out, f)

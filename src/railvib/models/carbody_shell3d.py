@@ -13,8 +13,8 @@ height h above the rail) is the shell point ``(L/2 − X, y, h − floor_height)
 Interface nodes. ``shell_stations`` rings of eight nodes (floor and roof corners and centres, wall
 mid-heights) along the body, and the mesh node nearest (3D distance) to every point the vehicle
 attaches to or reads: air springs, traction rods, stops, bump stops, anti-roll bar section points,
-yaw and lateral dampers, the equipment mount positions of ``equipment`` (at x ± spacing/2), the centre
-of gravity, the three EN 12299 floor positions and the floor points ``shell_points``. The suspension
+yaw and lateral dampers, the carbody-side mounts of the equipment units and the floor above each
+(:func:`railvib.models.unit_layout.unit_geometry`, the layout the 3D vehicle builds), the centre of gravity, the three EN 12299 floor positions and the floor points ``shell_points``. The suspension
 brackets hang below the floor, where the shell has no nodes.
 
 Attachment off the mesh (the rigid-offset rule). A point p is carried by its nearest interface node n
@@ -50,6 +50,7 @@ from railvib.fe.basis import FILE_TO_BODY
 from railvib.fe.mode_labels import mode_families, ordinal_labels
 from railvib.fe.reduction import craig_bampton, guyan, reduced_modes, reduced_modes_with_rotations
 from railvib.fe.shell import CarbodyShellSpec, ShellCarbody, carbody_shell
+from railvib.models.unit_layout import unit_geometry
 
 #: A ring of interface nodes per station: (y, z) as fractions of (half width, height).
 RING = ((1, 0), (-1, 0), (1, 1), (-1, 1), (0, 0), (0, 1), (1, 0.5), (-1, 0.5))
@@ -110,10 +111,10 @@ def vehicle_points(spec) -> list[tuple[str, tuple[float, float, float]]]:
         if spec.lateral_dampers is not None:
             d = spec.lateral_dampers
             out.append((f"lateral damper {b}", at(xb + d.offset, 0.0, d.height)))
-    for eq in spec.equipment:
-        spans = [eq.mount_spacing / 2] + ([eq.frame_spacing / 2] if eq.frame is not None else [])
-        out += [(f"equipment {eq.name}", (eq.position + s * half, 0.0, 0.0)) for half in spans for s in (1, -1)]
-        out.append((f"equipment {eq.name}", (eq.position, 0.0, 0.0)))
+    for eq in spec.equipment:  # the carbody-side mounts of the 3D units and the floor above each unit
+        geo = unit_geometry(eq, L, None, h0)
+        out += [(f"equipment {eq.name} mount", at(*p)) for p in geo.floor_points]
+        out.append((f"equipment {eq.name} floor", at(geo.unit.cg[0], geo.unit.cg[1], h0)))
     out += [("ride position", (x, 0.0, 0.0)) for x in (L / 2 - lb, L / 2, L / 2 + lb)]
     pts = np.asarray(c3.shell_points, float).reshape(-1, 2)
     out += [(f"shell_points[{k}]", (float(x), float(y), 0.0)) for k, (x, y) in enumerate(pts)]

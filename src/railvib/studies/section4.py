@@ -4,8 +4,8 @@ Vehicle: preset ``paper-3d`` on railvib's 3D vehicle (:func:`railvib.models.vehi
 contact at the design speed, six-DOF bogies, 3D suspensions with Maxwell yaw and lateral dampers) with
 the built-in shell carbody reduced by Guyan (as the paper; Craig–Bampton with ``method``) to interface
 nodes with their rotations (``carbody3d.flexibility = "shell"``, :mod:`railvib.models.carbody_shell3d`);
-the 120 kg unit on a 20 kg frame, four 3D mounts per stage, attached to it
-(:mod:`railvib.studies.section4_model`). The unit's static vertical stiffness per mount k1 is swept; the
+the 120 kg unit on a 20 kg frame, six DOFs each on four 3D mounts per stage, built by the vehicle from
+the preset's equipment keys (:mod:`railvib.studies.section4_model`). The unit's static vertical stiffness per mount k1 is swept; the
 frame's stays 500 kN/m, both with the ratio 1.45.
 
 * Fig. 13–14 (no track irregularity): steady response to a 25 Hz unbalance rotating in the horizontal
@@ -33,7 +33,7 @@ from railvib.errors import SpecError
 from railvib.models.unit_layout import rigid_base_model
 from railvib.spec import load_vehicle, with_values
 from railvib.studies.common import Finding, StudyResult
-from railvib.studies.section4_model import EquipmentLayout, floor_output, section4_host, table2
+from railvib.studies.section4_model import floor_output, section4_system, table2, unit_layout, wheelset_x
 from railvib.track.spectra import spectrum
 from railvib.track.synthesis import synthesize_profile
 
@@ -77,7 +77,7 @@ def _track_inputs(wheelset_x, t: np.ndarray, speed: float, seed: int) -> dict[st
 
 def run(preset: str = "paper-3d", *, element_size: float | None = None, stations: int | None = None,
         n_modes: int | None = None, method: str | None = None, stiffnesses=K1, time_stiffnesses=TIME_K1,
-        duration: float = 6.0, dt: float = 1e-3, seed: int = 4, layout: EquipmentLayout | None = None,
+        duration: float = 6.0, dt: float = 1e-3, seed: int = 4,
         cross_check: bool = True, compare_methods: bool = True) -> StudyResult:
     """Run the study. ``element_size``, ``stations``, ``n_modes``, ``method`` override the preset's
     ``carbody3d.shell_*`` keys (small values make it fast for tests); ``compare_methods`` adds the other
@@ -92,12 +92,11 @@ def run(preset: str = "paper-3d", *, element_size: float | None = None, stations
             "shell_reduction": method}
     spec = with_values(spec, {f"carbody3d.{k}": v for k, v in over.items() if v is not None})
     c3 = spec.carbody3d
-    lay = EquipmentLayout() if layout is None else layout
+    lay = unit_layout(spec)
     unit = spec.equipment[0].name
     key = f"equipment.{unit}.mount_stiffness"
-    host = section4_host(spec, lay)
     shell = table2(spec)
-    floor = floor_output(spec, lay)
+    floor = floor_output(spec)
     targets = _targets(unit, floor)
     speed = spec.design_speed / 3.6
     u = spec.equipment[0].unbalance or 0.02
@@ -113,17 +112,17 @@ def run(preset: str = "paper-3d", *, element_size: float | None = None, stations
     tk = [float(k) for k in time_stiffnesses]
     hist = np.zeros((len(tk), t.size, 2))
     carbody_modes = None
-    cross = _CrossCheck(spec, lay, floor) if cross_check else None
+    cross = _CrossCheck(floor) if cross_check else None
     for i, k in enumerate(ks):
         spec_k = with_values(spec, {key: k})
-        system = host.system(spec_k)
+        system = section4_system(spec_k)
         modes = modal_analysis(system)
         if carbody_modes is None:
             carbody_modes = [(float(f), lab) for f, lab in zip(modes.frequency_hz, modes.labels)
                              if lab.startswith("carbody ") and "1st" in lab]
         for m, f in _unit_frequencies(modes, unit).items():
             freq_vehicle[m][i] = f
-        ground = rigid_base_model(spec_k.equipment[0], spec.carbody.length, lay, c3.floor_height)
+        ground = rigid_base_model(spec_k.equipment[0], spec.carbody.length, None, c3.floor_height)
         for m, f in _unit_frequencies(modal_analysis(ground.assemble()), unit).items():
             freq_rigid[m][i] = f
         defl = static_deflections(ground)
@@ -141,7 +140,7 @@ def run(preset: str = "paper-3d", *, element_size: float | None = None, stations
             cross.add(spec_k, u, w_u)
         if k in tk:
             check_time_step(system, dt, max_frequency=0.1 / dt)
-            w = _track_inputs(host.wheelset_x, t, speed, seed)
+            w = _track_inputs(wheelset_x(spec), t, speed, seed)
             w[f"force.x:{unit}"] = u * w_u**2 * np.cos(w_u * t)
             w[f"force.y:{unit}"] = u * w_u**2 * np.sin(w_u * t)
             ins = list(w)
@@ -161,7 +160,7 @@ def run(preset: str = "paper-3d", *, element_size: float | None = None, stations
          f"{shell.mass / 1e3:.1f} t) reduced by {c3.shell_reduction} to {shell.n_interface} interface nodes "
          f"({'with' if c3.shell_rotations else 'without'} their rotations), {c3.shell_modes} reduced modes; "
          "suspension brackets below the floor carried by the rigid offset u + theta x r of their floor node "
-         "(models/carbody_shell3d.py); the unit attached in 3D (core.coupling.attach)"),
+         "(models/carbody_shell3d.py); the unit and frame six-DOF bodies built by the vehicle (models/unit_layout.py)"),
         (f"unbalance U = {u:g} kg m rotating in the horizontal plane at {UNBALANCE_HZ:g} Hz; mounts isotropic "
          f"(kx = ky = kz x {lay.lateral_ratio:g}), unit {lay.y:g} m left of the centreline at x = "
          f"{spec.equipment[0].position:g} m, its cg {lay.unit_depth:g} m below the floor; rubber '{lay.rubber}'"),
@@ -175,16 +174,13 @@ def run(preset: str = "paper-3d", *, element_size: float | None = None, stations
 class _CrossCheck:
     """The same vehicle and unit with the preset's analytic 3D beam carbody instead of the shell."""
 
-    def __init__(self, spec, lay: EquipmentLayout, floor: str) -> None:
-        self.beam = with_values(spec, {"carbody3d.flexibility": "beam"})
-        self.host = section4_host(self.beam, lay)
+    def __init__(self, floor: str) -> None:
         self.floor = floor
         self.values: dict[str, list[float]] = {}
 
     def add(self, spec_k, u: float, w_u: float) -> None:
         unit = spec_k.equipment[0].name
-        spec_b = self.beam.replace(equipment=spec_k.equipment)
-        system = self.host.system(spec_b)
+        system = section4_system(with_values(spec_k, {"carbody3d.flexibility": "beam"}))
         for m, f in _unit_frequencies(modal_analysis(system), unit).items():
             if m in ("bounce", "lateral"):
                 self.values.setdefault(f"frequency_{m}", []).append(f)
