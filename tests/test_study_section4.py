@@ -51,6 +51,10 @@ def test_table2_reduction_is_an_upper_bound(spec):
     assert np.all(c.mac_diagonal[:4] > 0.9)
     # the vehicle's basis holds exactly the reduced modes
     np.testing.assert_allclose(reduced_shell(spec).frequencies_hz, c.reduced_hz[:8], rtol=1e-9)
+    # the Craig-Bampton option on the same interface is closer to the original than Guyan
+    cb = table2(with_values(spec, {"carbody3d.shell_reduction": "craig-bampton"})).comparison
+    assert np.all(cb.reduced_hz >= cb.original_hz * (1 - 1e-9))
+    assert np.all(np.abs(cb.error_percent) <= np.abs(c.error_percent) + 1e-9)
 
 
 def test_vehicle_units_equal_units_attached_to_the_vehicle(spec):
