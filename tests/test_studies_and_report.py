@@ -195,3 +195,12 @@ def test_report_and_frf_on_a_3d_vehicle(tmp_path, capsys):
     capsys.readouterr()
     assert main(["frf", "crh380a", "--input", "airspring", "--output", "acceleration:carbody@12.5"]) == 2
     assert "vertical vehicles only" in capsys.readouterr().err
+
+
+def test_study_params_pass_to_run_and_unknown_ones_are_errors(tmp_path, capsys):
+    out = tmp_path / "two"
+    assert main(["study", "two-stage", "--param", "points=200", "-o", str(out), "--no-figures"]) == 0
+    assert load_dataset(out / "two_stage.nc").sizes["frequency"] == 200
+    capsys.readouterr()
+    assert main(["study", "two-stage", "--param", "pointz=200", "-o", str(out)]) == 2
+    assert "did you mean 'points'" in capsys.readouterr().err
