@@ -54,6 +54,12 @@ def test_frequencies_in_three_directions_rigid_base_and_on_the_vehicle(stack):
     frame = [str(m) for m in ds["mode"].values if str(m).startswith("stack.frame")]
     np.testing.assert_allclose(ds["vehicle_hz"].sel(mode=frame), ds["rigid_base_hz"].sel(mode=frame), rtol=0.02)
     assert np.all(np.isfinite(ds["vehicle_hz"].values))
+    st = res.datasets["stack_3d_static"]  # four mounts per stage share the weight (lever rule, static k)
+    g = 9.80665
+    np.testing.assert_allclose(st["deflection"].sel(element=[f"stack.mount{i}" for i in range(1, 5)]),
+                               300.0 * g / 4 / 2.5e5, rtol=1e-9)
+    np.testing.assert_allclose(st["force"].sel(element=[f"stack.frame.mount{i}" for i in range(1, 5)]),
+                               340.0 * g / 4, rtol=1e-9)
     text = " ".join(res.paragraphs)
     assert "stack lateral" in text and "carbody torsion 1" in text and "rigid base (Hz)" in text
 
@@ -136,6 +142,8 @@ def test_warnings_for_any_direction_and_any_carbody_family():
     res = unit_results(lateral, "box")
     assert any("box lateral" in w and ("lateral bending 1" in w or "torsion 1" in w) for w in res.warnings)
     # detuned: nothing
+    soft = _spec([{**TUNED, "mount_stiffness": 1.2e5, "running_frequency": 19.0}])  # 600 g / (4 k) = 12 mm
+    assert any("box.mount1: static deflection 12.3 mm" in w for w in unit_results(soft, "box").warnings)
     calm = _spec([{**TUNED, "mount_stiffness": 2.0e5, "lateral_stiffness_ratio": 9.0, "longitudinal_stiffness_ratio": 9.0,
                    "running_frequency": 19.0}])
     assert unit_results(calm, "box").warnings == ()

@@ -19,8 +19,9 @@ import xarray as xr
 
 from railvib.analysis.frequency_response import frequency_response
 from railvib.analysis.modes import Modes, modal_analysis
+from railvib.analysis.static import static_deflections
 from railvib.core.body import RIGID_MOTION
-from railvib.models.unit_layout import rigid_base_frequencies, unit_geometry
+from railvib.models.unit_layout import rigid_base_frequencies, rigid_base_model, unit_geometry
 from railvib.report.section import html_table
 from railvib.spec.vehicle3d import Vehicle3DSpec
 
@@ -31,6 +32,8 @@ NEAR_SUSPENSION = 0.10
 NEAR_UNBALANCE = 0.05
 """An unbalance order within ±5 % of a carbody flexible mode is flagged."""
 UNBALANCE_ORDERS = (1, 2, 3, 4)
+MOUNT_DEFLECTION_LIMIT = 0.01
+"""m; a 3D mount's static deflection above this is flagged (as the vertical report)."""
 FRF_POINTS = 600
 UNBALANCE_POINTS = 397  # 1-100 Hz every 0.25 Hz
 
@@ -206,11 +209,22 @@ def unit_results(spec: Vehicle3DSpec, unit: str, vehicle=None, modes: Modes | No
                         f"{amp[0, 0, j]:.4g} / {amp[0, 1, j]:.4g}", "m/s^2"])
         summary.append([f"floor z / y at {eq.running_frequency:g} Hz, vertical unbalance",
                         f"{amp[1, 0, j]:.4g} / {amp[1, 1, j]:.4g}", "m/s^2"])
+    defl = static_deflections(rigid_base_model(eq, L, floor_height=floor_h))
+    st = xr.Dataset({"deflection": ("element", [d.deflection for d in defl], {"units": "m"}),
+                     "force": ("element", [d.force for d in defl], {"units": "N"})},
+                    coords={"element": [d.element for d in defl]},
+                    attrs={"analysis": "static deflection under gravity, four 3D mounts per stage, static stiffness"})
+    warnings += [f"{d.element}: static deflection {d.deflection * 1e3:.1f} mm (3D mounts) exceeds "
+                 f"{MOUNT_DEFLECTION_LIMIT * 1e3:g} mm" for d in defl if d.deflection > MOUNT_DEFLECTION_LIMIT]
+    paras.append(_p("Static deflection under gravity of each 3D mount (static stiffness, on the floor):"))
+    paras.append(html_table(["mount", "deflection (mm)", "force (N)"], [[d.element, d.deflection * 1e3, d.force]
+                                                                       for d in defl]))
     paras.append(_p(f"Responses at the floor above the unit ({floor}), forces on the unit's centre of gravity:"))
     paras.append(html_table(["quantity", "value", "unit"], summary))
     if warnings:
         paras.append("<ul>" + "".join(f"<li class='warn'>{html.escape(w)}</li>" for w in warnings) + "</ul>")
-    data = {f"{unit}_3d_frequencies": fr_ds, f"{unit}_3d_frf": frf, f"{unit}_3d_unbalance": unb}
+    data = {f"{unit}_3d_frequencies": fr_ds, f"{unit}_3d_frf": frf, f"{unit}_3d_unbalance": unb,
+            f"{unit}_3d_static": st}
     figs = _figures(unit, freq, h, trans, unb, [f for _, f in own], eq.running_frequency)
     return UnitResults(tuple(paras), figs, data, tuple(warnings))
 
