@@ -56,11 +56,11 @@ def build_sections(spec, skip: Sequence[str] = ()) -> list[Section]:
     if unknown:
         raise AnalysisError(f"--skip {','.join(unknown)}: unknown section; expected any of "
                             f"{', '.join(OPTIONAL_VERTICAL + OPTIONAL_3D)}")
-    from railvib.report.vehicle import vertical_sections
+    from railvib.report.vehicle import vehicle_section, vertical_sections
 
-    # a 3D vehicle gets the per-unit sections too (responses from its 3D system at the design speed;
-    # modes and static deflections of its vertical part) and then its 3D section
-    sections: list[Section] = list(vertical_sections(spec))
+    # a 3D vehicle: its data, then the 3D section (modes, stability, ride, every unit on its four 3D
+    # mounts per stage); the vertical sections would describe a different model (two mount points)
+    sections: list[Section] = list(vertical_sections(spec)) if is_vertical(spec) else [vehicle_section(spec)]
     for name in available_sections(spec):
         if name not in skip:
             sections.append(_optional(name).section(spec))

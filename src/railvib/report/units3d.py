@@ -111,14 +111,14 @@ def coincidence_warnings(unit: str, frequencies: list[tuple[str, float]], refere
     for lab, fs in frequencies:
         for cl, fc in reference:
             if abs(fs - fc) <= NEAR_SUSPENSION * fc:
-                out.append(f"{unit}: rigid-base frequency {fs:.2f} Hz ({lab}) is within {abs(fs / fc - 1):.0%} of "
+                out.append(f"{unit}: rigid-base frequency {fs:.2f} Hz ({lab}) is within {abs(fs / fc - 1):.1%} of "
                            f"{cl} ({fc:.2f} Hz without the unit); the unit and the carbody will exchange energy")
     if running_frequency is not None:
         for n in UNBALANCE_ORDERS:
             fu = n * running_frequency
             for cl, fc in vehicle_modes:
                 if abs(fu - fc) <= NEAR_UNBALANCE * fc:
-                    out.append(f"{unit}: unbalance order {n} at {fu:.2f} Hz is within {abs(fu / fc - 1):.0%} of "
+                    out.append(f"{unit}: unbalance order {n} at {fu:.2f} Hz is within {abs(fu / fc - 1):.1%} of "
                                f"{cl} ({fc:.2f} Hz, 3D vehicle)")
     return out
 

@@ -90,7 +90,7 @@ def unit_warnings(eq: EquipmentSpec, bending: list[tuple[str, float]],
     for fs in suspension_frequencies(eq):
         for lab, fb in bending:
             if abs(fs - fb) <= NEAR_SUSPENSION * fb:
-                out.append(f"{eq.name}: suspension frequency {fs:.2f} Hz is within {abs(fs / fb - 1):.0%} of "
+                out.append(f"{eq.name}: suspension frequency {fs:.2f} Hz is within {abs(fs / fb - 1):.1%} of "
                            f"{lab} ({fb:.2f} Hz without the unit); the unit and the carbody will exchange "
                            "energy (resonance)")
     if eq.running_frequency is not None:
@@ -98,7 +98,7 @@ def unit_warnings(eq: EquipmentSpec, bending: list[tuple[str, float]],
             fu = n * eq.running_frequency
             for lab, fb in (vehicle_bending if vehicle_bending is not None else bending):
                 if abs(fu - fb) <= NEAR_UNBALANCE * fb:
-                    out.append(f"{eq.name}: unbalance order {n} at {fu:.2f} Hz is within {abs(fu / fb - 1):.0%} of "
+                    out.append(f"{eq.name}: unbalance order {n} at {fu:.2f} Hz is within {abs(fu / fb - 1):.1%} of "
                                f"{lab} ({fb:.2f} Hz)")
     return out
 
