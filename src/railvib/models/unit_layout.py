@@ -90,6 +90,8 @@ class UnitLayout:
             v = getattr(eq, key, None)
             if v is not None:
                 ch[name] = scale * v
+        if getattr(eq, "rubber", "kelvin") != "kelvin":
+            ch.update(rubber=eq.rubber, loss_factor=eq.loss_factor, reference_frequency=eq.rubber_frequency)
         if getattr(eq, "roll_inertia", None) is not None or getattr(eq, "yaw_inertia", None) is not None:
             base = self.unit_inertia_xz or (None, None)
             ch["unit_inertia_xz"] = (eq.roll_inertia if eq.roll_inertia is not None else base[0],

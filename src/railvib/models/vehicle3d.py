@@ -85,6 +85,8 @@ class Vehicle3D:
     model: Model = field(repr=False)
     t: np.ndarray = field(repr=False)
     p: np.ndarray = field(repr=False)
+    kh: np.ndarray | None = field(default=None, repr=False)
+    b0h: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def n(self) -> int:
@@ -100,7 +102,8 @@ class Vehicle3D:
         """The linear system at ``speed`` (m/s)."""
         return LinearSystem(dofs=self.dofs, dof_body=self.dof_body, dof_motion=self.dof_motion, m=self.m,
                             c=self.damping(speed), k=self.k, inputs=self.inputs, b0=self.b0, b1=self.b1,
-                            resolver=self._resolver, bodies=self.bodies, n_internal=self.n_internal)
+                            resolver=self._resolver, bodies=self.bodies, n_internal=self.n_internal,
+                            kh=self.kh, b0h=self.b0h)
 
     def _resolver(self, system: LinearSystem, name: str) -> Output:
         return self.resolve(name)
@@ -120,7 +123,11 @@ class Vehicle3D:
                              "point or the displacement")
         td = np.concatenate([out.td[:nf], out.sd @ self.p])
         tv = np.concatenate([out.tv[:nf], out.sv @ self.p])
-        return Output(out.name, out.quantity, out.sd @ self.t, out.sv @ self.t, out.sa @ self.t, td, tv)
+        sh = th = None
+        if out.sh is not None:  # the loss part of hysteretic mounts' forces (frequency domain)
+            sh = out.sh @ self.t
+            th = np.concatenate([out.th[:nf] if out.th is not None else np.zeros(nf), out.sh @ self.p])
+        return Output(out.name, out.quantity, out.sd @ self.t, out.sv @ self.t, out.sa @ self.t, td, tv, sh, th)
 
     def _carbody_point(self, name: str, quantity: str, target: str) -> Output:
         parts = target.removeprefix("carbody@").split(",")
@@ -382,7 +389,13 @@ def vehicle3d(spec: Vehicle3DSpec, plane: str = "3d", base_dir=None) -> Vehicle3
     dof_body = tuple(b.name for b, _ in kept) + full.dof_body[model.n_body_dofs:]
     dof_motion = tuple(b.dof_motions[b.dof_names.index(d)] for b, d in kept) + full.dof_motion[model.n_body_dofs:]
     bodies = tuple(dict.fromkeys(b.name for b, _ in kept))
+    kh = b0h = None
+    hyst = model.hysteretic_matrices()
+    if hyst is not None:  # hysteretic rubber: frequency-domain loss stiffness, through the same constraint
+        kh_full, b0h_full = hyst
+        kh = t.T @ kh_full @ t
+        b0h = np.hstack([t.T @ b0h_full, -t.T @ kh_full @ p])
     return Vehicle3D(spec=spec, dofs=dofs, dof_body=dof_body, dof_motion=dof_motion, bodies=bodies, inputs=inputs,
                      m=m, c0=c0, k=k, c_creep=c_creep, g_gyro=g_gyro, b0=b0, b1=b1, n_internal=nb,
-                     contacts=contacts, model=model, t=t, p=p)
+                     contacts=contacts, model=model, t=t, p=p, kh=kh, b0h=b0h)
 

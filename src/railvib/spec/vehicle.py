@@ -189,6 +189,30 @@ class EquipmentSpec:
     yaw_inertia: float | None = key(
         default=None, unit="kg m^2", check="positive",
         doc="3D: unit yaw inertia I_zz (absent: the same box, whose pitch inertia is pitch_inertia)")
+    rubber: str = key(
+        default="kelvin",
+        doc="3D: rubber law of the mounts (both stages): 'kelvin' (spring + damper), 'hysteretic' (loss factor, "
+            "frequency response only), 'zener' (a spring and one Maxwell branch matching the dynamic ratio and "
+            "loss factor at rubber_frequency), 'maxwell' (four Maxwell branches, constant loss factor over 1-100 Hz)")
+    loss_factor: float = key(
+        default=0.0, check="nonnegative",
+        doc="3D: rubber loss factor eta for the 'hysteretic', 'zener' and 'maxwell' laws")
+    rubber_frequency: float = key(
+        default=25.0, unit="Hz", check="positive",
+        doc="3D: frequency where the 'zener' and 'maxwell' fits match the dynamic ratio (and 'zener' the loss factor)")
+
+    def validate(self, path: str) -> None:
+        laws = ("kelvin", "hysteretic", "zener", "maxwell")
+        if self.rubber not in laws:
+            from railvib.errors import nearest
+
+            raise SpecError(f"{path}.rubber={self.rubber!r}: unknown rubber law; {nearest(self.rubber, laws)}")
+        if self.rubber != "kelvin" and not self.loss_factor > 0:
+            raise SpecError(f"{path}.loss_factor={self.loss_factor:g}: the {self.rubber!r} law needs a loss factor > 0")
+        ratios = [self.dynamic_stiffness_ratio] + ([self.frame.dynamic_stiffness_ratio] if self.frame else [])
+        if self.rubber in ("zener", "maxwell") and min(ratios) <= 1.0:
+            raise SpecError(f"{path}.dynamic_stiffness_ratio={min(ratios):g}: the {self.rubber!r} law needs a "
+                            "dynamic/static ratio > 1 on every stage (its Maxwell branches are the stiffening)")
 
     @property
     def frame_spacing(self) -> float:
