@@ -22,7 +22,7 @@ def test_roots_match_characteristic_equation():
 
 
 def test_first_shape_values_and_nodes():
-    phi = lambda x: beam.mode_shapes(np.array([x]), L, 1)[0, 0]  # noqa: E731
+    phi = lambda x: beam.mode_shapes(np.array([x]), L, 1)[0, 0]
     assert phi(0.0) == pytest.approx(2.0, abs=1e-9)
     assert phi(L) == pytest.approx(2.0, abs=1e-9)
     assert phi(L / 2) == pytest.approx(-1.21564, abs=1e-5)

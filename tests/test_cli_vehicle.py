@@ -10,7 +10,7 @@ from railvib.cli.main import main
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "railvib.cli", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "railvib.cli", *args], capture_output=True, text=True, check=False)
 
 
 def test_modes_json_shape(capsys):

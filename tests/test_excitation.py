@@ -27,7 +27,7 @@ def test_run_up_force_is_minus_U_times_second_derivative_of_sin_angle(law):
     ex = RunUpUnbalance("force:u", 0.02, 1.0, 40.0, 10.0, law)
     t = np.linspace(0.5, 9.5, 2001)
     h = 1e-4
-    y = lambda s: np.sin(ex._angle(s)[0])  # noqa: E731
+    y = lambda s: np.sin(ex._angle(s)[0])
     expected = -0.02 * (y(t + h) - 2 * y(t) + y(t - h)) / h**2
     np.testing.assert_allclose(ex.values(t), expected, atol=1e-4 * 0.02 * (2 * np.pi * 40) ** 2)
     np.testing.assert_allclose(ex.frequency(np.array([0.0, 10.0, 20.0])), [1.0, 40.0, 40.0])

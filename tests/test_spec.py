@@ -1,5 +1,6 @@
 """Vehicle files: the issue's file loads as written; every bad input is a clear one-line error."""
 
+import dataclasses
 import pickle
 from importlib import resources
 
@@ -19,7 +20,7 @@ def test_file_loads_as_written(tmp_path):
     assert spec.unit("cooling-unit").frame.mount_stiffness == 1.0e6
     assert spec.unit("cooling-unit").frame_spacing == 1.0
     assert spec.design_speed == 300.0
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         spec.carbody.mass = 1.0  # frozen
 
 

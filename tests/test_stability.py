@@ -125,5 +125,5 @@ def test_stable_vehicle_reports_a_running_gear_mode_not_a_carbody_structural_mod
     # without the running-gear preference the least damped lateral root is a carbody mode with less damping
     lam, share, gear = eigen(v, 300 / 3.6)
     i_any, i_gear = least_damped(lam, share), least_damped(lam, share, gear)
-    z = lambda i: -lam[i].real / abs(lam[i])  # noqa: E731
+    z = lambda i: -lam[i].real / abs(lam[i])
     assert z(i_any) <= z(i_gear) and gear[i_gear] > 0.5

@@ -44,7 +44,7 @@ class HertzContact:
 def tread_curvatures(rolling_radius: float, rail_crown_radius: float, wheel_profile_radius: float | None = None,
                      rail_longitudinal_radius: float | None = None) -> tuple[float, float]:
     """Gap-function coefficients (A, B) in 1/m of a wheel on a rail (None: an infinite radius)."""
-    inv = lambda r: 0.0 if r is None or math.isinf(r) else 1.0 / r  # noqa: E731
+    inv = lambda r: 0.0 if r is None or math.isinf(r) else 1.0 / r
     a = 0.5 * (inv(rolling_radius) + inv(rail_longitudinal_radius))
     b = 0.5 * (inv(rail_crown_radius) + inv(wheel_profile_radius))
     if not (a > 0 and b > 0):

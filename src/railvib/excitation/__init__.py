@@ -5,6 +5,7 @@ Each has ``input`` (the name of the system input it drives: ``force:UNIT``, ``ai
 (:func:`input_matrix`).
 """
 
+from railvib.excitation.parse import parse_excitation
 from railvib.excitation.signals import (
     Excitation,
     HalfSinePulses,
@@ -15,7 +16,6 @@ from railvib.excitation.signals import (
     input_matrix,
     read_series_csv,
 )
-from railvib.excitation.parse import parse_excitation
 
 __all__ = [
     "Excitation", "HalfSinePulses", "RunUpUnbalance", "SampledSeries", "Sine", "Unbalance",

@@ -6,8 +6,7 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from railvib.errors import SpecError
-from railvib.errors import nearest
+from railvib.errors import SpecError, nearest
 from railvib.spec.schema import from_mapping
 from railvib.spec.vehicle import VehicleSpec
 

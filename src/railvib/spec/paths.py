@@ -10,8 +10,7 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from railvib.errors import SpecError
-from railvib.errors import nearest
+from railvib.errors import SpecError, nearest
 from railvib.spec.schema import from_mapping, to_mapping
 
 _INDEX = re.compile(r"^(\w+)\[(\d+)\]$")

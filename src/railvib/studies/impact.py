@@ -72,8 +72,8 @@ def run(stiffnesses: np.ndarray | None = None) -> StudyResult:
     )
     return StudyResult("impact", "half-sine impacts on a 500 kg unit (paper Fig. 9-10)",
                        {"impact": data, "impact_time": hist}, findings(data), figures=_figures(data, hist),
-                       notes=(f"{AMPLITUDE / 1e3:g} kN half-sine, {DURATION:g} s, every {PERIOD:g} s; {RUN:g} s from rest, "
-                              f"dt = {DT:g} s (exact first-order-hold discretisation); carbody at x = {x:g} m.",))
+                       notes=((f"{AMPLITUDE / 1e3:g} kN half-sine, {DURATION:g} s, every {PERIOD:g} s; {RUN:g} s from rest, "
+                              f"dt = {DT:g} s (exact first-order-hold discretisation); carbody at x = {x:g} m."),))
 
 
 def findings(ds: xr.Dataset) -> tuple[Finding, ...]:

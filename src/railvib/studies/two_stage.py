@@ -111,8 +111,8 @@ def run(points: int = 2000) -> StudyResult:
     )
     return StudyResult("two-stage", "two-stage isolation (paper Fig. 11)", {"two_stage": ds}, findings(ds),
                        figures=_figures(ds),
-                       notes=(f"(a) rigid base, lower stage {f_p:g} Hz with damping ratio {BASE_ZETA}; upper stage "
-                              f"damping ratio {BASE_ZETA}; (b) preset {PRESET}, U = {UNBALANCE} kg m.",))
+                       notes=((f"(a) rigid base, lower stage {f_p:g} Hz with damping ratio {BASE_ZETA}; upper stage "
+                              f"damping ratio {BASE_ZETA}; (b) preset {PRESET}, U = {UNBALANCE} kg m."),))
 
 
 def findings(ds: xr.Dataset) -> tuple[Finding, ...]:

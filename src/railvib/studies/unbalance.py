@@ -70,8 +70,8 @@ def run(points: int = 2000) -> StudyResult:
     )
     return StudyResult("unbalance", "dynamic unbalance on a single-stage unit (paper Fig. 6-8)", {"unbalance": ds},
                        findings(ds), figures=_figures(ds),
-                       notes=(f"U = {UNBALANCE} kg m; mount damping ratio {MOUNT_DAMPING_RATIO} on a rigid base; "
-                              f"stiffness {STIFFNESSES[-1]:.0e} N/m stands for a rigid connection.",))
+                       notes=((f"U = {UNBALANCE} kg m; mount damping ratio {MOUNT_DAMPING_RATIO} on a rigid base; "
+                              f"stiffness {STIFFNESSES[-1]:.0e} N/m stands for a rigid connection."),))
 
 
 def _peak_near(freq, amp, f0, rel=0.06):
@@ -111,7 +111,7 @@ def findings(ds: xr.Dataset) -> tuple[Finding, ...]:
         fb = ds["bending_frequency"].values[i]
         p1, p2, p3 = (_peak_near(f, amp, fb[n]) for n in range(3))
         ok &= p1 is not None and p3 is not None and (p2 is None or p2[1] < 1.5)
-        fmt = lambda p: "none" if p is None else f"{p[0]:.2f} Hz (x{p[1]:.1f} over its window edges)"  # noqa: E731
+        fmt = lambda p: "none" if p is None else f"{p[0]:.2f} Hz (x{p[1]:.1f} over its window edges)"
         parts.append(f"{m:.0f} kg rigid: bending 1 at {fb[0]:.2f} Hz -> peak {fmt(p1)}; bending 2 at {fb[1]:.2f} Hz -> "
                      f"{fmt(p2)}; bending 3 at {fb[2]:.2f} Hz -> peak {fmt(p3)}")
     out.append(Finding("Carbody-centre resonances sit at the first and third bending modes (the second has a node there)",
