@@ -204,3 +204,13 @@ def test_study_params_pass_to_run_and_unknown_ones_are_errors(tmp_path, capsys):
     capsys.readouterr()
     assert main(["study", "two-stage", "--param", "pointz=200", "-o", str(out)]) == 2
     assert "did you mean 'points'" in capsys.readouterr().err
+
+
+def test_ride_on_a_3d_vehicle_gives_lateral_indices(capsys):
+    import json
+
+    assert main(["ride", "crh380a", "--track", "german-low", "--speed", "300", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    pos = next(iter(out["positions"].values()))
+    assert {"sperling_vertical", "sperling_lateral", "n_mv"} <= set(pos)
+    assert 1.0 < pos["sperling_lateral"] < 4.5 and out["speed_kmh"] == 300
