@@ -293,14 +293,35 @@ def _modal(form: ModalForm, omega: np.ndarray) -> np.ndarray:
     mod2, sigma = (lk * lk.conj()).real, lk.real
     d_re, e_re = form.d.ravel().real, form.e.ravel().real
     h = np.empty((omega.size, p * nm), complex)
-    for sl in _chunks(omega.size, 8 * (4 * lk.size + 4 * p * nm)):
+    h_re, h_im = h.real, h.imag
+    step = next(iter(_chunks(omega.size, 8 * (3 * lk.size + 4 * p * nm)))).stop
+    # work buffers allocated once and filled in place: fresh temporaries of this size cost more
+    # (page faults) than the arithmetic
+    g = np.empty((3, step, lk.size))
+    r = np.empty((4, step, p * nm))
+    two_sigma = -2 * sigma[None, :]
+    for sl in _chunks(omega.size, 8 * (3 * lk.size + 4 * p * nm)):
+        n = sl.stop - sl.start
         w = omega[sl, None]
-        a = mod2[None, :] - w**2
-        b = -2 * w * sigma[None, :]
-        den = a * a + b * b
-        g_re, g_im = a / den, -b / den  # 1 / (a + ib)
-        h.real[sl] = g_re @ beta - w * (g_im @ alpha) + d_re
-        h.imag[sl] = g_im @ beta + w * (g_re @ alpha) + w * e_re
+        a, b, den = g[0, :n], g[1, :n], g[2, :n]
+        np.subtract(mod2[None, :], w * w, out=a)
+        np.multiply(w, two_sigma, out=b)
+        np.multiply(a, a, out=den)
+        den += b * b
+        a /= den  # Re 1/(a + ib)
+        b /= den
+        np.negative(b, out=b)  # Im 1/(a + ib)
+        r0, r1, r2, r3 = r[0, :n], r[1, :n], r[2, :n], r[3, :n]
+        np.matmul(a, beta, out=r0)
+        np.matmul(b, alpha, out=r1)
+        np.matmul(b, beta, out=r2)
+        np.matmul(a, alpha, out=r3)
+        r1 *= w
+        np.subtract(r0, r1, out=h_re[sl])
+        h_re[sl] += d_re
+        r3 += e_re
+        r3 *= w
+        np.add(r2, r3, out=h_im[sl])
     return h.reshape(-1, p, nm)
 
 
