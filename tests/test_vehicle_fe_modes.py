@@ -110,3 +110,22 @@ def test_bad_sources(tmp_path):
     path = _beam_data(n=2).save(tmp_path / "two.npz")
     with pytest.raises(SpecError, match=r"flexible_modes=4: the source .* has 2 modes"):
         carbody_modes(with_values(BASE, {"carbody.modes": f"file:{path}"}))
+
+
+def test_relative_modal_file_is_taken_from_the_vehicle_files_folder(tmp_path, monkeypatch):
+    from importlib import resources
+
+    folder = tmp_path / "car"
+    folder.mkdir()
+    _beam_data().save(folder / "beam.npz")
+    text = resources.files("railvib.spec.presets").joinpath("emu-trailer.toml").read_text(encoding="utf-8")
+    text = text.replace("flexible_modes = 4", 'flexible_modes = 4\nmodes = "file:beam.npz"')
+    (folder / "car.toml").write_text(text, encoding="utf-8")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    spec = load_vehicle(folder / "car.toml")
+    assert spec.carbody.modes == f"file:{folder / 'beam.npz'}"
+    fa, _ = modes_of(BASE)
+    fb, _ = modes_of(spec)
+    assert np.max(np.abs(fb / fa - 1)) < 1e-4
