@@ -16,12 +16,18 @@ def figure(*args, **kwargs):
 
 
 def plot_mode_shapes(modes, system, length: float, max_modes: int = 8, points: int = 101):
-    """Carbody vertical mode shapes of the modes with most carbody energy; returns the Figure."""
+    """Carbody vertical mode shapes of the carbody's own modes (label ``carbody ...``); returns the Figure.
+
+    Each curve is scaled to its largest value, so a mode of another body (whose carbody motion is small)
+    would look like a carbody mode: such modes are shown only when no mode is labelled for the carbody,
+    and then those with the largest carbody energy share.
+    """
     x = np.linspace(0.0, length, points)
     shapes = modes.along(system, x)
     share = modes.data["energy"].sel(body="carbody").values
-    pick = np.argsort(-share)[:max_modes]
-    pick = np.sort(pick)
+    own = [i for i, lab in enumerate(modes.labels) if lab.startswith("carbody")]
+    rest = [i for i in np.argsort(-share) if i not in own]
+    pick = np.sort(np.array((own or rest)[:max_modes], dtype=int))
     fig = figure(figsize=(8, 4.5))
     ax = fig.add_subplot()
     for i in pick:
