@@ -69,7 +69,9 @@ def test_reduce_tables_and_files(coarse, tmp_path, capsys):
     spec = with_values(load_vehicle("emu-trailer"), {"carbody.modes": f"file:{tmp_path / 'craig-bampton.h5'}",
                                                      "carbody.flexible_modes": 2})
     basis = carbody_modes(spec)
-    assert basis.labels == ("1st vertical bending", "2nd vertical bending")
+    assert basis.labels == ("bending 1", "bending 2")  # named as the analytic beam's in the vertical model
+    cbdata = ModalData.load(tmp_path / "craig-bampton.h5")
+    assert "1st vertical bending" in [str(v) for v in cbdata.labels]  # the family label stays in the file
     assert set(np.round(basis.frequencies_hz, 9)) <= set(np.round(out["craig-bampton"]["reduced_hz"], 9))
     g, cb = np.abs(out["guyan"]["error_percent"]), np.abs(out["craig-bampton"]["error_percent"])
     assert np.all(cb <= g + 1e-9) and np.max(cb[:4]) < 1.0

@@ -88,9 +88,11 @@ def test_shell_carbody_file_in_the_vehicle(tmp_path):
     _, free, _ = load_carbody(path).modes(12)
     vertical = [k for k, lab in enumerate(free.labels) if "vertical bending" in lab or "breathing" in lab]
     assert np.allclose(basis.frequencies_hz, free.frequencies_hz[vertical[:3]])  # torsion, rhombus skipped
-    assert basis.labels[0] == "1st vertical bending" and 9.0 < basis.frequencies_hz[0] < 13.0
+    # the vertical model names its FE modes as the analytic beam's (bending 1, 2, ...); the family stays in the data
+    assert free.labels[vertical[0]] == "1st vertical bending"
+    assert basis.labels == ("bending 1", "bending 2", "bending 3") and 9.0 < basis.frequencies_hz[0] < 13.0
     m = modal_analysis(vertical_system(spec))
-    k = m.find("carbody 1st vertical bending")
+    k = m.find("carbody bending 1")
     assert abs(m.frequency_hz[k] / basis.frequencies_hz[0] - 1) < 0.15  # coupled to the equipment
 
 

@@ -26,6 +26,8 @@ Computed modes are cached per source (files by modification time), so sweeps do 
 
 from __future__ import annotations
 
+import dataclasses
+
 from functools import lru_cache
 from pathlib import Path
 
@@ -153,5 +155,9 @@ def vertical_modal_basis(cb) -> ModalBasis:
         zeta = line.damping_ratio
     else:
         zeta = np.full(n, 0.02)
-    return modal_basis(line, (cb.length / 2, 0.0, 0.0), zeta, tol=0.02 * cb.length, interpolate="x",
-                       modal_mass=cb.mass)
+    basis = modal_basis(line, (cb.length / 2, 0.0, 0.0), zeta, tol=0.02 * cb.length, interpolate="x",
+                        modal_mass=cb.mass)
+    # every kept mode moves the floor line vertically: in the vertical model it is "bending k", in order,
+    # as the analytic beam's modes are, so mode labels ("carbody bending 1") mean the same whatever the
+    # source (the FE family label stays in the ModalData)
+    return dataclasses.replace(basis, labels=tuple(f"bending {k + 1}" for k in range(len(basis.labels))))
