@@ -27,7 +27,6 @@ Computed modes are cached per source (files by modification time), so sweeps do 
 from __future__ import annotations
 
 import dataclasses
-
 from functools import lru_cache
 from pathlib import Path
 
