@@ -254,6 +254,11 @@ def ride(
         idx, psd, series, info = _time_route(spec, system, outputs, list(positions), tr, v, band, excitations, seed,
                                              duration, fs)
     warnings = [choice.warning] if choice.warning else []
+    from railvib.spec.vehicle3d import Vehicle3DSpec
+
+    if isinstance(spec, Vehicle3DSpec):
+        warnings.append(f"vehicle {spec.name!r} is 3D: this is the ride of its vertical model (units on two mount "
+                        "points, no lateral motion); railvib.evaluation.ride3d.ride3d gives the 3D ride")
     for ex in excitations:
         f0 = getattr(ex, "frequency", None)
         if isinstance(ex, (Unbalance, Sine)) and not band[0] <= f0 <= band[1]:
