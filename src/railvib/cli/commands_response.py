@@ -20,6 +20,8 @@ def register(sub) -> None:
     p.add_argument("--points", type=int, default=1000, help="number of frequencies (default 1000)")
     p.add_argument("--log", action="store_true", help="log-spaced frequencies (default linear)")
     p.add_argument("--method", choices=("modal", "direct"), default="modal")
+    p.add_argument("--speed", type=float, default=None, metavar="KMH",
+                   help="running speed, km/h, for a 3D vehicle's wheel-rail contact (default: its design_speed)")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.add_argument("-o", "--out", metavar="FILE.nc", help="save the result as NetCDF")
     p.set_defaults(func=cmd_frf)
@@ -33,6 +35,8 @@ def register(sub) -> None:
     p.add_argument("--output", action="append", required=True, dest="outputs", help="as for frf (repeatable)")
     p.add_argument("--duration", type=float, required=True, help="s")
     p.add_argument("--dt", type=float, default=0.001, help="time step, s (default 0.001)")
+    p.add_argument("--speed", type=float, default=None, metavar="KMH",
+                   help="running speed, km/h, for a 3D vehicle's wheel-rail contact (default: its design_speed)")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.add_argument("-o", "--out", metavar="FILE.nc", help="save the result as NetCDF")
     p.set_defaults(func=cmd_simulate)
@@ -50,10 +54,21 @@ def frequencies(fmin: float, fmax: float, points: int, log: bool = False) -> np.
     return np.linspace(fmin, fmax, points)
 
 
+def _at_speed(spec, speed):
+    """The spec at ``--speed`` (km/h): the design speed, which sets a 3D vehicle's contact damping."""
+    if speed is None:
+        return spec
+    if not (np.isfinite(speed) and speed > 0):
+        raise AnalysisError(f"--speed {speed:g}: expected a speed > 0 km/h")
+    from railvib.spec.paths import with_value
+
+    return with_value(spec, "design_speed", speed)
+
+
 def cmd_frf(args) -> int:
     from railvib.evaluation.vehicle_response import vehicle_frf
 
-    spec = vehicle_from_args(args)
+    spec = _at_speed(vehicle_from_args(args), args.speed)
     f = frequencies(args.fmin, args.fmax, args.points, args.log)
     ds = vehicle_frf(spec, [args.input], args.outputs, f, args.method)
     if args.out:
@@ -79,7 +94,7 @@ def cmd_simulate(args) -> int:
     from railvib.evaluation.vehicle_response import simulate
     from railvib.excitation import parse_excitation
 
-    spec = vehicle_from_args(args)
+    spec = _at_speed(vehicle_from_args(args), args.speed)
     exc = [parse_excitation(e) for e in args.excitations]
     ds = simulate(spec, exc, args.outputs, args.duration, args.dt)
     if args.out:
