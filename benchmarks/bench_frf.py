@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -19,17 +18,9 @@ import scipy.signal
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _models import model_from_args
+from _timing import best_of
 
 from railvib.analysis.frequency_response import _state_space, frequency_response
-
-
-def best_of(fn, repeat: int) -> tuple[float, object]:
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def peak_rel(h: np.ndarray, ref: np.ndarray) -> float:

@@ -12,24 +12,15 @@ Run: ``python benchmarks/bench_measure.py``. Prints
 from __future__ import annotations
 
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
+from _timing import best_of
 
 from railvib.measurement.generator import field_test_record, write_field_record
 from railvib.measurement.updating import model_mode, update_bending_stiffness
 from railvib.spec import load_vehicle, with_value
-
-
-def best_of(fn, repeat: int = 3):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main() -> None:

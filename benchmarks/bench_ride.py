@@ -9,9 +9,9 @@ shortcut (Σ|H_i|² S) that ignores the delays.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
+from _timing import best_of
 
 from railvib.ride.indices import psd_indices
 from railvib.ride.sweeps import ride_against_speed
@@ -19,15 +19,6 @@ from railvib.ride.vehicle import ride
 from railvib.spec import load_vehicle
 
 POSITIONS = ["carbody@12.5", "carbody@3.75", "carbody@21.25", "transformer", "bogie1"]
-
-
-def best_of(fn, repeat: int):
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main() -> None:

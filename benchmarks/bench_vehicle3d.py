@@ -14,24 +14,15 @@ Times (best of ``--repeat``) and targets:
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
+from _timing import best_of
 
 from railvib.analysis.frequency_response import frequency_response
 from railvib.analysis.modes import modal_analysis
 from railvib.analysis.stability import stability
 from railvib.models.vehicle3d import vehicle3d
 from railvib.spec import load_vehicle, with_values
-
-
-def best_of(fn, repeat: int):
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main() -> None:

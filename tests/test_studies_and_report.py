@@ -123,7 +123,7 @@ def test_report_static_deflection_of_transformer(report_dir):
     assert d == pytest.approx(4000 * 9.81 / (2 * 4.0e6), rel=1e-3)
 
 
-def test_report_cli_shows_warning_and_whole_or_nothing(tmp_path, capsys, monkeypatch):
+def test_report_cli_shows_warning_and_whole_or_nothing(tmp_path, capsys):
     k = (2 * np.pi * 9.6) ** 2 * 4000 / 2
     out = tmp_path / "r"
     rc = main(["report", "emu-trailer", "--set", f"equipment.transformer.mount_stiffness={k}", "-o", str(out),

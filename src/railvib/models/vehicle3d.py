@@ -52,6 +52,7 @@ from railvib.errors import AnalysisError, ModelError
 from railvib.models.carbody3d import carbody_basis
 from railvib.models.preload import geometric_stiffness, static_preloads
 from railvib.models.unit_layout import units_for_vehicle
+from railvib.models.vertical import locate_on_carbody
 from railvib.spec.vehicle3d import Vehicle3DSpec
 
 PLANES = ("3d", "vertical")
@@ -290,16 +291,8 @@ def _core_model(spec: Vehicle3DSpec, geo: _Geometry, plane: str, base_dir=None) 
     branches += units.branches
     points.update(units.points)
     model = Model(tuple(bodies), tuple(elements), units.forces, (), points,
-                  locate=partial(_locate, length=cb.length), branches=tuple(branches))
+                  locate=partial(locate_on_carbody, length=cb.length), branches=tuple(branches))
     return model, bars
-
-
-def _locate(body: str, x: float, length: float) -> PointRef:
-    if body != "carbody":
-        raise ModelError(f"position {body}@{x:g}: only the carbody has along-body positions (use {body!r} itself)")
-    if not 0.0 <= x <= length:
-        raise ModelError(f"position carbody@{x:g}: x must lie on the carbody, 0 to {length:g} m from its front end")
-    return PointRef("carbody", (length / 2 - x, 0.0, 0.0))
 
 
 def _kept(body: Body, dof: str, plane: str) -> bool:

@@ -159,10 +159,11 @@ def vertical_model(spec: VehicleSpec, support: str = "bogies") -> Model:
         points.update(p)
         forces.append(PointForce(f"force:{eq.name}", PointRef(eq.name, (0.0, 0.0, 0.0))))
     return Model(tuple(bodies), tuple(elements), tuple(forces), tuple(inputs), points,
-                 locate=partial(_locate, length=L))
+                 locate=partial(locate_on_carbody, length=L))
 
 
-def _locate(body: str, x: float, length: float) -> PointRef:
+def locate_on_carbody(body: str, x: float, length: float) -> PointRef:
+    """``carbody@X``: the point X m from the front end (offset ``L/2 − X`` from the centre of gravity)."""
     if body != "carbody":
         raise ModelError(f"position {body}@{x:g}: only the carbody has along-body positions (use {body!r} itself)")
     if not 0.0 <= x <= length:

@@ -125,14 +125,19 @@ def vehicle_section(spec: VehicleSpec) -> Section:
     return Section("vehicle", f"Vehicle {spec.name}", tuple(p for p in paras if p))
 
 
-def modes_section(spec: VehicleSpec) -> Section:
-    """Modes table, carbody mode shapes along the length, and the modes as NetCDF."""
-    system = vertical_system(spec)
-    modes = modal_analysis(system)
+def modes_section(spec: VehicleSpec, system=None, modes: Modes | None = None) -> Section:
+    """Modes table, carbody mode shapes along the length, and the modes as NetCDF.
+
+    ``system`` and ``modes``: the vertical system and its modes, computed when not given.
+    """
+    if system is None:
+        system = vertical_system(spec)
+    if modes is None:
+        modes = modal_analysis(system)
     x = np.linspace(0.0, spec.carbody.length, 101)
     along = modes.along(system, x)
     ds = modes.data.copy()
-    ds["shape_along_carbody"] = along.rename({"x": "x"}).assign_coords(x=("x", x, {"units": "m"}))
+    ds["shape_along_carbody"] = along.assign_coords(x=("x", x, {"units": "m"}))
     ds.attrs.update(vehicle=spec.name, analysis="modes")
     rows = []
     for i, rec in enumerate(modes.to_records()):
@@ -301,8 +306,9 @@ def static_section(spec: VehicleSpec) -> Section:
 
 def vertical_sections(spec: VehicleSpec) -> list[Section]:
     """All sections of a vertical vehicle, in report order."""
-    modes = modal_analysis(vertical_system(spec))
-    out = [vehicle_section(spec), modes_section(spec)]
+    system = vertical_system(spec)
+    modes = modal_analysis(system)
+    out = [vehicle_section(spec), modes_section(spec, system, modes)]
     out += [unit_section(spec, eq.name, modes) for eq in spec.equipment]
     out += [base_section(spec), static_section(spec)]
     return out

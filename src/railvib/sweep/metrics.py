@@ -200,21 +200,8 @@ class FrfRms(_Frf):
         return np.sqrt(np.trapezoid(np.abs(h) ** 2, f, axis=1) / (f[-1] - f[0]))
 
 
-@register_metric
-@dataclass(frozen=True)
-class UnbalanceResponse(Metric):
-    kind: ClassVar[str] = "unbalance_response"
-    unit: str = ""
-    U: float = 0.0
-    frequency: float = 0.0
-    output: str = ""
-
-    @classmethod
-    def parse(cls, name, t, where):
-        if ("frequency" in t) == ("rpm" in t):
-            raise SpecError(f"{where}: give one of frequency (Hz) or rpm (rotor speed)")
-        f = _number(t, "frequency", where) if "frequency" in t else _number(t, "rpm", where) / 60.0
-        return cls(name, _text(t, "unit", where), _number(t, "U", where), f, _text(t, "output", where))
+class _UnitForceResponse(Metric):
+    """A response ``output`` to a force on ``unit`` (the fields are the subclass's)."""
 
     def outputs(self):
         return (self.output,)
@@ -229,6 +216,23 @@ class UnbalanceResponse(Metric):
     def units(self, system):
         return system.output(self.output).unit
 
+
+@register_metric
+@dataclass(frozen=True)
+class UnbalanceResponse(_UnitForceResponse):
+    kind: ClassVar[str] = "unbalance_response"
+    unit: str = ""
+    U: float = 0.0
+    frequency: float = 0.0
+    output: str = ""
+
+    @classmethod
+    def parse(cls, name, t, where):
+        if ("frequency" in t) == ("rpm" in t):
+            raise SpecError(f"{where}: give one of frequency (Hz) or rpm (rotor speed)")
+        f = _number(t, "frequency", where) if "frequency" in t else _number(t, "rpm", where) / 60.0
+        return cls(name, _text(t, "unit", where), _number(t, "U", where), f, _text(t, "output", where))
+
     def evaluate(self, stack, ctx):
         w = 2 * np.pi * self.frequency
         h = stack.frf_direct(ctx.out(self.output), ctx.inp(f"force:{self.unit}"), np.array([w]))[:, 0]
@@ -237,7 +241,7 @@ class UnbalanceResponse(Metric):
 
 @register_metric
 @dataclass(frozen=True)
-class ImpactPeak(Metric):
+class ImpactPeak(_UnitForceResponse):
     kind: ClassVar[str] = "impact_peak"
     unit: str = ""
     amplitude: float = 0.0
@@ -258,19 +262,6 @@ class ImpactPeak(Metric):
             raise SpecError(f"{where}.dt={dt:g} s: {run / dt:.0f} steps for time={run:g} s; expected at most 2e6")
         return cls(name, _text(t, "unit", where), _number(t, "amplitude", where), dur, per,
                    _text(t, "output", where), run, dt)
-
-    def outputs(self):
-        return (self.output,)
-
-    def inputs(self):
-        return (f"force:{self.unit}",)
-
-    def check(self, spec, system, modes):
-        spec.unit(self.unit)
-        system.output(self.output)
-
-    def units(self, system):
-        return system.output(self.output).unit
 
     def signal(self):
         from railvib.excitation import HalfSinePulses
