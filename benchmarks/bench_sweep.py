@@ -5,7 +5,8 @@ Sweeps the transformer's mount stiffness and mass in process (vectorised batches
 a plain Python loop over railvib's single-point functions (``with_values`` + ``vehicle_frf`` + ``max |H|``)
 on a subset of the same points; prints both rates, their ratio, the largest relative difference of the
 peaks, and the peak resident memory. The first sweep (the plan's checks of every value, the affine model)
-is timed apart from the best of ``--repeat``. With ``--dask N``: the same study at about N points on a
+is timed apart from the best of ``--repeat``; the sweep runs on one thread per core (the default) and on one
+thread (``--threads 1``), alternating. With ``--dask N``: the same study at about N points on a
 local Dask cluster of 1 and of 2 worker processes (one thread each; clusters started and warmed before
 the clock starts, default chunks), and the speed-up. Targets (issue 15): at least 5 000 points/s in
 process; at least 1.6 x from 1 to 2 workers at 20 000 points.
@@ -55,13 +56,20 @@ def main() -> None:
     t0 = time.perf_counter()
     sweep(study)  # the first run: imports, the plan's value checks, the affine model
     t_first = time.perf_counter() - t0
-    times, cpus = [], []
-    for _ in range(args.repeat):
+    from railvib.sweep.runner import default_threads
+
+    threads = default_threads()
+    times, cpus, times1 = [], [], []
+    for _ in range(args.repeat):  # one thread and one per core, alternating
         t0, c0 = time.perf_counter(), time.process_time()
-        ds = sweep(study, chunk_size=max(args.batch, study.size // 4))
-        times.append(time.perf_counter() - t0)
+        ds1 = sweep(study, threads=1)
+        times1.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
-    t_sweep = min(times)
+        t0 = time.perf_counter()
+        ds = sweep(study, threads=threads)
+        times.append(time.perf_counter() - t0)
+    np.testing.assert_array_equal(ds["carbody_peak"].values, ds1["carbody_peak"].values)
+    t_sweep, t_one = min(times), min(times1)
     rate = study.size / t_sweep
     assert ds.attrs["invalid_points"] == 0
 
@@ -80,11 +88,12 @@ def main() -> None:
     err = float(np.max(np.abs(got - np.array(peaks)) / np.array(peaks)))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"emu-trailer, frf_peak over 1000 frequencies, {study.size} design points, batch {args.batch}")
-    print(f"  vectorised sweep : {t_sweep:8.3f} s  {rate:10.0f} points/s (best of {args.repeat})")
-    print(f"  same, CPU time   : {min(cpus):8.3f} s  {study.size / min(cpus):10.0f} points/s (the fairer figure when shared)")
+    print(f"  sweep, {threads} threads : {t_sweep:8.3f} s  {rate:10.0f} points/s (best of {args.repeat}; the default, one per core)")
+    print(f"  sweep, 1 thread  : {t_one:8.3f} s  {study.size / t_one:10.0f} points/s (--threads 1; the same numbers)")
+    print(f"  1 thread, CPU    : {min(cpus):8.3f} s  {study.size / min(cpus):10.0f} points/s (the fairer figure when shared)")
     print(f"  first sweep      : {t_first:8.3f} s  {study.size / t_first:10.0f} points/s (imports, value checks, model)")
     print(f"  plain loop       : {t_loop:8.3f} s  {loop_rate:10.0f} points/s ({len(pick)} points)")
-    print(f"  ratio            : {rate / loop_rate:8.1f} x")
+    print(f"  ratio            : {rate / loop_rate:8.1f} x (1 thread: {study.size / t_one / loop_rate:.1f} x)")
     print(f"  max rel. difference of the peaks: {err:.2e};  direct fallbacks: {ds.attrs['direct_fallback_points']}")
     print(f"  peak resident memory: {rss:.0f} MiB")
     if args.dask:

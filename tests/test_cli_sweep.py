@@ -42,6 +42,8 @@ def test_issue_study_serial_and_on_a_local_cluster(study_file, tmp_path, capsys)
     ([], ISSUE_STUDY.replace("carbody@12.5", "carbody@40"), "0 to 25"),
     (["--scheduler", "tcp://127.0.0.1:9"], ISSUE_STUDY, "cannot reach the scheduler"),
     (["--workers", "0"], ISSUE_STUDY, "--workers 0"),
+    (["--threads", "0"], ISSUE_STUDY, "--threads 0"),
+    (["--threads", "2", "--workers", "2"], ISSUE_STUDY, "only for a sweep in this process"),
 ])
 def test_errors_are_one_line_with_status_2(tmp_path, capsys, monkeypatch, extra, body, match):
     if "--scheduler" in extra:

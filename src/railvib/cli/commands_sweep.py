@@ -16,6 +16,8 @@ def register(sub) -> None:
     where.add_argument("--scheduler", metavar="ADDRESS", help="connect to a Dask scheduler, e.g. tcp://HOST:8786")
     p.add_argument("--resume", action="store_true", help="finish an interrupted sweep (computes only missing chunks)")
     p.add_argument("--chunk-size", type=int, metavar="POINTS", help="design points per chunk (and per Dask task)")
+    p.add_argument("--threads", type=int, metavar="N",
+                   help="in this process: chunks evaluated at once (default: one per core; 1: one after the other)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it is shown only on a terminal)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=_run)
@@ -37,10 +39,15 @@ def _run(args) -> int:
         import zarr  # noqa: F401  (railvib[dask]; missing, it is said before the run, not after)
     if args.chunk_size is not None and args.chunk_size < 1:
         raise SpecError(f"--chunk-size {args.chunk_size}: expected an integer >= 1")
+    if args.threads is not None and args.threads < 1:
+        raise SpecError(f"--threads {args.threads}: expected an integer >= 1")
+    if args.threads is not None and (args.workers is not None or args.scheduler is not None):
+        raise SpecError("--threads: only for a sweep in this process (Dask workers run one thread each)")
     study = load_study(args.study)
     try:
         ds = run_sweep(study, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                       chunk_size=args.chunk_size, progress=False if args.no_progress else None)
+                       chunk_size=args.chunk_size, threads=args.threads,
+                       progress=False if args.no_progress else None)
     except KeyboardInterrupt:
         from railvib.errors import Interrupted
 

@@ -138,6 +138,15 @@ class AffineModel:
         return out
 
     @functools.cached_property
+    def pattern(self) -> tuple[np.ndarray, np.ndarray]:
+        """(coupling (n, n), loaded (n, inputs)) bool: where M, C or K link two DOFs, and where B0 or B1 act,
+        at any values (the base or a slope not zero); see :func:`railvib.sweep.batch.reached_dofs`."""
+        def nonzero(name: str) -> np.ndarray:
+            return (self.base[name] != 0) | np.any(self.slopes[name] != 0, axis=0)
+
+        return nonzero("m") | nonzero("c") | nonzero("k"), nonzero("b0") | nonzero("b1")
+
+    @functools.cached_property
     def _moving(self) -> dict[str, np.ndarray]:
         """Per array, the keys whose slope is not zero."""
         return {name: np.flatnonzero([np.any(s != 0) for s in self.slopes[name]]) for name in ARRAYS}

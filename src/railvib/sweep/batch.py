@@ -18,6 +18,7 @@ Memory is bounded by the stack size: frequency grids are evaluated in blocks of 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
@@ -55,14 +56,77 @@ def _solve_eigenvectors(lam: np.ndarray, v: np.ndarray, b: np.ndarray) -> np.nda
     return np.where(f, 0.5 * (x - 1j * up), np.where(sc, 0.5 * (down + 1j * x), x + 0j))
 
 
-class StackedSystem:
-    """B design points of one :class:`~railvib.sweep.assembly.Structure`, their arrays stacked (B, ...)."""
+def reached_dofs(pattern: tuple[np.ndarray, np.ndarray], inputs: tuple[int, ...]) -> np.ndarray:
+    """The DOFs the ``inputs`` set in motion: the connected parts of the coupling graph that hold a DOF
+    an input acts on.
 
-    def __init__(self, structure: Structure, arrays: dict[str, np.ndarray]):
+    ``pattern`` is (coupling (n, n) bool: M, C or K links two DOFs at some design point; loaded (n, m) bool:
+    B0 or B1 acts on a DOF). The DOFs outside are not excited at any frequency, so a response to these
+    inputs is the same on the smaller system.
+    """
+    coupling, loaded = pattern
+    link = coupling | coupling.T | np.eye(coupling.shape[0], dtype=bool)
+    seen = loaded[:, list(inputs)].any(axis=1)
+    while True:
+        grown = link[:, seen].any(axis=1)
+        if (grown == seen).all():
+            return np.flatnonzero(seen)
+        seen = grown
+
+
+_BY_DOF = {  # the axes of each stacked array that run over the DOFs
+    "m": (1, 2), "c": (1, 2), "k": (1, 2), "ks": (1, 2), "b0": (1,), "b1": (1,), "fg": (1,),
+    "sd": (2,), "sv": (2,), "sa": (2,), "srows": (2,),
+}
+
+
+class StackedSystem:
+    """B design points of one :class:`~railvib.sweep.assembly.Structure`, their arrays stacked (B, ...).
+
+    With ``pattern`` (:attr:`railvib.sweep.assembly.AffineModel.pattern`), responses to given inputs are
+    computed on the DOFs those inputs reach (:func:`reached_dofs`): the vertical model's bogie pitch does
+    not couple to the carbody, so a unit's force never moves it, and a smaller eigenproblem gives the same
+    response. Mode tables always use every DOF.
+    """
+
+    def __init__(self, structure: Structure, arrays: dict[str, np.ndarray],
+                 pattern: tuple[np.ndarray, np.ndarray] | None = None):
         self.structure = structure
         self.a = arrays
+        self.pattern = pattern
         self._modal = None
         self._direct: dict = {}  # direct solutions at check frequencies, per (frequencies, points)
+        self._parts: dict = {}  # inputs -> the stack on the DOFs they reach
+
+    def part(self, inputs: tuple[int, ...]) -> StackedSystem:
+        """This stack restricted to the DOFs ``inputs`` reach (itself without a pattern, or when they reach
+        every DOF or none)."""
+        if self.pattern is None:
+            return self
+        key = tuple(inputs)
+        got = self._parts.get(key)
+        if got is None:
+            dofs = reached_dofs(self.pattern, key)
+            got = self if dofs.size in (0, self.n_dofs) else self._restricted(dofs)
+            self._parts[key] = got
+        return got
+
+    @property
+    def n_dofs(self) -> int:
+        return self.a["m"].shape[-1]
+
+    def _restricted(self, dofs: np.ndarray) -> StackedSystem:
+        arrays = {}
+        for name, arr in self.a.items():
+            for axis in _BY_DOF.get(name, ()):
+                arr = np.take(arr, dofs, axis=axis)
+            arrays[name] = arr
+        st = self.structure
+        ns = self.n_dofs - st.n_internal  # internal states come last, and stay last
+        pick = lambda names: tuple(names[j] for j in dofs)
+        sub = dataclasses.replace(st, dofs=pick(st.dofs), dof_body=pick(st.dof_body), dof_motion=pick(st.dof_motion),
+                                  n_internal=int((dofs >= ns).sum()))
+        return StackedSystem(sub, arrays)
 
     @property
     def size(self) -> int:
@@ -254,6 +318,9 @@ class StackedSystem:
         The solution for every input is kept for the last few (frequencies, points) asked, so metrics that
         check one output against several inputs (or several outputs) at the same frequencies factor once.
         """
+        part = self.part((i,))
+        if part is not self:
+            return part.frf_direct(o, i, omega, points)
         a = {k: v[points] for k, v in self.a.items() if k in ("sd", "sv", "sa", "td", "tv")}
         small = isinstance(points, slice) and omega.size <= 4 * _N_CHECK
         x = self._direct_states(omega, points, slice(None) if small else slice(i, i + 1))
@@ -301,6 +368,9 @@ class StackedSystem:
         than ``MODAL_RTOL`` of their peak (or give non-finite values) are recomputed by direct solves.
         Memory is bounded by the block, never by the number of points.
         """
+        part = self.part(inputs)
+        if part is not self:
+            return part.frf_combine(o, inputs, omega, reduce)
         bsz = self.size
         out = np.empty(bsz)
         kk = self.modal()[0].shape[1]

@@ -58,6 +58,8 @@ class Metric:
 
     name: str
     kind: ClassVar[str] = ""
+    #: True when the metric reads the mode table of every DOF (responses are then taken from the same modes)
+    full_modes: ClassVar[bool] = False
 
     # what the design point must provide
     def outputs(self) -> tuple[str, ...]:
@@ -122,6 +124,7 @@ MAC_MIN = 0.5
 @dataclass(frozen=True)
 class ModeFrequency(Metric):
     kind: ClassVar[str] = "mode_frequency"
+    full_modes: ClassVar[bool] = True
     mode: str = ""
     follow: str = "continuity"
 

@@ -15,6 +15,7 @@ lost. Results per point never depend on how points are grouped into chunks or ba
 from __future__ import annotations
 
 import hashlib
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
@@ -28,6 +29,7 @@ from railvib.sweep.study import Study
 
 _CACHE_GROUPS = 32  # affine models kept per process (one per combination of non-affine values)
 _models: OrderedDict = OrderedDict()
+_models_lock = threading.Lock()  # chunks of one sweep run on several threads
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,7 +105,9 @@ def make_plan(study: Study) -> Plan:
     plan = Plan(study, needs, tuple(affine), tuple(float(p) for p in probes), tuple(bad), units,
                 study_digest(study), references)
     if all(affine):  # the one affine model, from the assemblies the classification made
-        _remember(_model_key(plan, {}), affine_model(spec, list(study.keys), list(plan.probes), needs, bundles))
+        model = affine_model(spec, list(study.keys), list(plan.probes), needs, bundles)
+        with _models_lock:
+            _remember(_model_key(plan, {}), model)
     return plan
 
 
@@ -153,13 +157,14 @@ class _Context:
 def _group_model(plan: Plan, fixed: dict) -> AffineModel:
     """The affine model of the group of points that share the values ``fixed`` of the non-affine keys."""
     key = _model_key(plan, fixed)
-    if key in _models:
-        _models.move_to_end(key)
-        return _models[key]
-    spec = with_values(plan.study.vehicle, fixed) if fixed else plan.study.vehicle
-    keys = [k for k, a in zip(plan.study.keys, plan.affine) if a]
-    probes = [p for p, a in zip(plan.probes, plan.affine) if a]
-    return _remember(key, affine_model(spec, keys, probes, plan.needs))
+    with _models_lock:  # built once, by the first thread that needs it
+        if key in _models:
+            _models.move_to_end(key)
+            return _models[key]
+        spec = with_values(plan.study.vehicle, fixed) if fixed else plan.study.vehicle
+        keys = [k for k, a in zip(plan.study.keys, plan.affine) if a]
+        probes = [p for p, a in zip(plan.probes, plan.affine) if a]
+        return _remember(key, affine_model(spec, keys, probes, plan.needs))
 
 
 def _model_key(plan: Plan, fixed: dict) -> tuple:
@@ -177,7 +182,9 @@ def _remember(key: tuple, model: AffineModel) -> AffineModel:
 
 def _evaluate_batch(plan: Plan, model: AffineModel, values: np.ndarray, ctx: _Context):
     """Metric values (metrics, B) and per-point notes for the affine values ``values`` (B, n_affine)."""
-    stack = StackedSystem(model.structure, model.at(values))
+    # responses on the DOFs their inputs reach, unless a metric reads the mode table (every DOF) anyway
+    whole = any(m.full_modes for m in plan.study.metrics)
+    stack = StackedSystem(model.structure, model.at(values), None if whole else model.pattern)
     out = np.empty((len(plan.study.metrics), len(values)))
     notes = [[] for _ in range(len(values))]
     with np.errstate(all="ignore"):

@@ -4,11 +4,14 @@ The work is split into chunks of consecutive design points (:func:`railvib.sweep
 each chunk is one call of :func:`railvib.sweep.plan.evaluate_chunk`, a pure function, so a chunk gives
 the same numbers wherever it runs. On Dask each chunk is one task; a task whose worker dies is run
 again by the scheduler (and ``retries`` covers exceptions), and results come back to this process,
-which writes the store. Dask is imported only when a cluster is asked for.
+which writes the store. Dask is imported only when a cluster is asked for. In this process the chunks run
+on a pool of threads, one per core by default: the stacked LAPACK calls and the numpy loops of a chunk run
+without Python's lock, so two cores evaluate two chunks at once.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -83,9 +86,44 @@ def _worker_count(client) -> int:
         return 2
 
 
-def _in_process(plan: Plan, todo: list[tuple[int, int]]):
-    for start, stop in todo:
-        yield evaluate_chunk(plan, start, stop)
+#: Threads of an in-process sweep at most (beyond the cores the chunks only wait for each other).
+MAX_THREADS = 16
+
+
+def default_threads() -> int:
+    """Threads of an in-process sweep: the cores this process may run on, at most :data:`MAX_THREADS`."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_THREADS))
+
+
+def _in_process(plan: Plan, todo: list[tuple[int, int]], threads: int):
+    if threads <= 1 or len(todo) <= 1:
+        for start, stop in todo:
+            yield evaluate_chunk(plan, start, stop)
+        return
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+    pool = ThreadPoolExecutor(threads, thread_name_prefix="railvib-sweep")
+    queue = iter(todo)
+    pending: set = set()
+    try:
+        while True:
+            # two chunks per thread in flight: the threads never wait for this one, memory stays bounded,
+            # and an interrupted run loses at most those
+            for start, stop in queue:
+                pending.add(pool.submit(evaluate_chunk, plan, start, stop))
+                if len(pending) >= 2 * threads:
+                    break
+            if not pending:
+                return
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield fut.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)  # no thread outlives the sweep (forks come after)
 
 
 def _on_dask(client, plan: Plan, todo: list[tuple[int, int]]):
@@ -101,7 +139,8 @@ def _on_dask(client, plan: Plan, todo: list[tuple[int, int]]):
 
 def run_sweep(study: Study, out: str | Path | None = None, *, workers: int | None = None,
               scheduler: str | None = None, client=None, resume: bool = False, chunk_size: int | None = None,
-              progress: bool | None = None, on_chunk: Callable[[dict], None] | None = None) -> xr.Dataset:
+              threads: int | None = None, progress: bool | None = None,
+              on_chunk: Callable[[dict], None] | None = None) -> xr.Dataset:
     """Evaluate every design point of ``study``.
 
     Parameters
@@ -118,6 +157,9 @@ def run_sweep(study: Study, out: str | Path | None = None, *, workers: int | Non
         Finish the interrupted sweep stored at ``OUT.partial`` (only the missing chunks are computed).
     chunk_size
         Points per chunk (default :func:`default_chunk_size`).
+    threads
+        In this process: chunks evaluated at once (default :func:`default_threads`, one per core; 1: one
+        after the other). Results do not depend on it.
     progress
         Progress on stderr (:mod:`railvib.progress`): None (default) a bar on a terminal and a line every few
         seconds otherwise, True the bar, False nothing.
@@ -144,6 +186,10 @@ def run_sweep(study: Study, out: str | Path | None = None, *, workers: int | Non
         chunk = default_chunk_size(study, workers)
     if chunk < 1:
         raise AnalysisError(f"chunk_size={chunk_size!r}: expected an integer >= 1")
+    if threads is None:
+        threads = default_threads()
+    elif isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise AnalysisError(f"threads={threads!r}: expected an integer >= 1")
     plan = make_plan(study)
     ranges = chunk_ranges(study.size, chunk)
     store = ChunkStore(out, plan, chunk) if out is not None else None
@@ -157,7 +203,7 @@ def run_sweep(study: Study, out: str | Path | None = None, *, workers: int | Non
         if workers is not None or scheduler is not None:
             own_client, own_cluster = _dask_client(workers, scheduler)
             client = own_client
-        results = _in_process(plan, todo) if client is None else _on_dask(client, plan, todo)
+        results = _in_process(plan, todo, int(threads)) if client is None else _on_dask(client, plan, todo)
         for res in results:
             if store is not None:
                 store.write(res)
@@ -194,4 +240,4 @@ def sweep(study: Study, **kwargs) -> xr.Dataset:
     return run_sweep(study, None, **kwargs)
 
 
-__all__ = ["CONNECT_TIMEOUT_S", "default_chunk_size", "make_plan", "run_sweep", "sweep"]
+__all__ = ["CONNECT_TIMEOUT_S", "default_chunk_size", "default_threads", "make_plan", "run_sweep", "sweep"]
