@@ -201,3 +201,28 @@ def test_table2_figure_names_the_modes_on_its_axis_not_over_the_curves():
     fig.canvas.draw()
     assert [t.get_text() for t in ax.get_xticklabels()] == ["1 1st rhombus", "2 1st vertical bending", "3 1st torsion"]
     assert texts_outside(fig) == []
+
+
+def test_study_datasets_and_netcdf_need_no_dask_and_dask_arrays_still_work(tmp_path):
+    # a fresh interpreter: xarray's dask probes answer "no dask" without importing it, and once dask is
+    # imported a dask-backed DataArray is still chunked and computes
+    import subprocess
+    import sys
+
+    code = f"""
+import sys
+import numpy as np
+import xarray as xr
+from railvib.studies.common import StudyResult
+ds = xr.Dataset({{"a": ("k", np.arange(3.0))}}, coords={{"k": [1, 2, 3]}})
+StudyResult("s", "t", {{"d": ds}}, ()).write({str(tmp_path / "out")!r}, figures=False)
+assert "dask" not in sys.modules, "dask imported"
+back = xr.open_dataset({str(tmp_path / "out" / "d.nc")!r}).load()
+assert back["a"].values.tolist() == [0.0, 1.0, 2.0] and "dask" not in sys.modules
+import dask.array as da
+x = xr.DataArray(da.ones((4, 4), chunks=2), dims=("i", "j"))
+assert x.chunks == ((2, 2), (2, 2)) and float((x + 1).sum().compute()) == 32.0
+print("ok")
+"""
+    out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr

@@ -239,8 +239,6 @@ def reduced_modes_with_rotations(reduced: ReducedModel, n_modes: int | None = No
 
 
 def _reduced_modes(reduced: ReducedModel, n_modes, labels) -> tuple[ModalData, np.ndarray | None]:
-    import scipy.linalg as sla
-
     size = reduced.stiffness.shape[0]
     keep = size
     if reduced.rotation_layout is not None or n_modes is not None:
@@ -248,10 +246,7 @@ def _reduced_modes(reduced: ReducedModel, n_modes, labels) -> tuple[ModalData, n
         # Rotational boundary DOFs have tiny rotary inertia and very high frequencies, which would also
         # defeat split_rigid's "lowest elastic far below the highest" test: it checks the lowest 30 at most
         keep = reduced.n_rigid + min(30 if n_modes is None else max(int(n_modes), 30), size - reduced.n_rigid)
-    if keep < size:
-        lam, vec = sla.eigh(reduced.stiffness, reduced.mass, subset_by_index=[0, keep - 1])
-    else:
-        lam, vec = sla.eigh(reduced.stiffness, reduced.mass)
+    lam, vec = _reduced_eigh(reduced, keep)
     modes = split_rigid(lam, vec, reduced.n_rigid, f"{reduced.method} reduced modes")
     n = modes.frequencies_hz.size if n_modes is None else int(n_modes)
     if not 1 <= n <= modes.frequencies_hz.size:
@@ -269,6 +264,29 @@ def _reduced_modes(reduced: ReducedModel, n_modes, labels) -> tuple[ModalData, n
     if labels is None:
         labels = [f"mode {k + 1}" for k in range(n)]
     return ModalData(modes.frequencies_hz[:n], labels, reduced.node_ids, reduced.node_xyz, shapes), rot
+
+
+#: The last reduced eigenproblem solved: (weakrefs to K_r and M_r, modes kept, eigenvalues, vectors). The
+#: vehicle's basis and Table 2 ask for the same lowest modes of one reduced model; the second is free.
+_LAST_EIGH: list = []
+
+
+def _reduced_eigh(reduced: ReducedModel, keep: int) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest ``keep`` eigenpairs of ``K_r φ = λ M_r φ`` (all of them when ``keep`` is the size)."""
+    import weakref
+
+    import scipy.linalg as sla
+
+    k, m = reduced.stiffness, reduced.mass
+    for kref, mref, n, lam, vec in _LAST_EIGH:
+        if kref() is k and mref() is m and n == keep:
+            return lam.copy(), vec.copy()
+    if keep < k.shape[0]:
+        lam, vec = sla.eigh(k, m, subset_by_index=[0, keep - 1])
+    else:
+        lam, vec = sla.eigh(k, m)
+    _LAST_EIGH[:] = [(weakref.ref(k), weakref.ref(m), keep, lam, vec)]
+    return lam.copy(), vec.copy()
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:

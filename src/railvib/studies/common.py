@@ -12,6 +12,9 @@ import xarray as xr
 from railvib.analysis.digital_filter import welch as welch_psd  # noqa: F401 (the studies' name)
 from railvib.io.netcdf import save_dataset
 from railvib.io.outdir import inside, staged_directory
+from railvib.studies import _lazy_dask
+
+_lazy_dask.install()  # a study's Datasets hold numpy arrays: xarray need not import dask to see it
 
 
 @dataclass(frozen=True)

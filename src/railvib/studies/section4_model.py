@@ -14,6 +14,7 @@ reduction is cached, so a vehicle per k1 costs milliseconds.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 from railvib.core.system import LinearSystem
 from railvib.errors import SpecError
@@ -66,7 +67,14 @@ def table2(spec, n_modes: int | None = None) -> ShellSummary:
     n = spec.carbody3d.shell_modes if n_modes is None else int(n_modes)
     sc = shell_mesh(spec)
     rs = reduced_shell(spec)
-    original = sc.modal_data(sc.modes(n + 4))
+    original = _original_modes(sc, n + 4)
     red = reduced_modes(rs.reduced, n + 4)
     return ShellSummary(compare_modes(original, red, n), rs.n_dof, rs.n_interface, sc.total_mass,
                         spec.carbody3d.shell_reduction)
+
+
+@lru_cache(maxsize=1)
+def _original_modes(sc, n: int):
+    """The full shell's modes at every node with their family labels, shared by the Table 2 of each
+    reduction (labelling them is a fit per cross-section, as costly as a reduced eigenproblem)."""
+    return sc.modal_data(sc.modes(n))
