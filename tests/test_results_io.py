@@ -147,3 +147,35 @@ def test_a_failing_zarr_write_keeps_the_old_store(frf, tmp_path, monkeypatch):
     with pytest.raises(OutputError, match="not a Zarr store"):
         save_result(frf, tmp_path / "notes.zarr")  # a folder railvib did not write is never replaced
     assert (tmp_path / "notes.zarr" / "mine.txt").read_text() == "x"
+
+
+def test_netcdf_is_classic_where_it_fits_and_reads_back_whole(tmp_path):
+    ds = xr.Dataset({"f": ("mode", [1.5, np.nan], {"units": "Hz"}), "flag": ("mode", np.array([True, False])),
+                     "label": ("mode", ["carbody bending 1", "zeta ± 1 Hz"]), "h": ("mode", [1 + 2j, -0.5j])},
+                    coords={"mode": ("mode", np.array([1, 2], dtype=np.int64))},
+                    attrs={"n": 16, "band_hz": [0.5, 40.0], "note": "Wb-weighted, ±", "empty": ""})
+    path = save_result(ds, tmp_path / "m.nc")
+    assert path.read_bytes()[:3] == b"CDF"  # NetCDF3: int64 within the int32 range is noted and restored
+    back = load_result(path)
+    xr.testing.assert_identical(back, ds)
+    assert back["mode"].dtype == np.int64 and back["flag"].dtype == bool and "int64_variables" not in back.attrs
+    path = save_result(ds.assign_attrs(names=["a", "b"]), tmp_path / "a.nc")  # text lists: NetCDF4
+    assert path.read_bytes()[:4] == b"\x89HDF"
+    assert list(load_result(path).attrs["names"]) == ["a", "b"]
+    wide = ds.assign(count=("mode", np.array([2**40, 1])))
+    path = save_result(wide, tmp_path / "w.nc")
+    assert path.read_bytes()[:4] == b"\x89HDF"
+    xr.testing.assert_identical(load_result(path), wide)
+    assert load_result(path)["count"].values[0] == 2**40
+
+
+def test_netcdf_writer_leaves_distributed_unimported(tmp_path):
+    # xarray's writer asks dask for its scheduler, which imports distributed (0.5 s) unless held off
+    import subprocess
+    import sys
+
+    code = ("import sys, dask, xarray as xr; from railvib.io.results import save_result; "
+            f"save_result(xr.Dataset({{'a': ('x', [1.0, 2.0])}}), {str(tmp_path / 'a.nc')!r}); "
+            "print('distributed' in sys.modules, sys.modules.get('distributed', 0))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "0"]

@@ -237,6 +237,14 @@ def _csv_field(text: str) -> str:
 
 
 def _column_text(values: np.ndarray) -> list[str]:
+    """The cells of one column. A coordinate broadcast over the table repeats few distinct values, so
+    each distinct value is formatted once (floats told apart by their bits: -0.0 is not 0.0)."""
+    if values.dtype.kind in "USf" and values.size > 64:
+        key = values.astype(float).view(np.uint64) if values.dtype.kind == "f" else values
+        distinct, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        if distinct.size * 4 <= values.size:
+            text = _column_text(values.reshape(-1)[first])
+            return [text[i] for i in inverse.reshape(-1).tolist()]
     if values.dtype.kind == "f":  # repr: the shortest text that reads back to the same float
         text = list(map(repr, values.astype(float).tolist()))
         for i in np.flatnonzero(np.isnan(values)):
