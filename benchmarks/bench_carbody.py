@@ -11,8 +11,9 @@ core, so on a shared machine its CPU time is what it would take on a quiet one.
 
 Peer: no outside tool meshes this carbody, so the peer is railvib's previous path, in this process:
 element matrices rotated by the dense 24 x 24 triple product and SuperLU's general factorisation
-(COLAMD, partial pivoting) for the shift-invert Lanczos and the constraint modes. Agreement: the
-largest relative difference of the frequencies and of the reduced stiffness and mass matrices.
+(COLAMD, partial pivoting) for the shift-invert Lanczos and the constraint modes (nor the block
+tridiagonal Cholesky for the constraint modes). Agreement: the largest relative difference of the
+frequencies and of the reduced stiffness and mass matrices.
 """
 
 from __future__ import annotations
@@ -83,13 +84,17 @@ def previous_path():
             tmat[:, 3 * b:3 * b + 3, 3 * b:3 * b + 3] = rot
         return np.einsum("eki,ekl,elj->eij", tmat, kl, tmat)
 
-    saved = factor.SPDFactor, reduction.SPDFactor, shell_element.to_global
+    def one_factor(matrix, rhs, lu):
+        return lu.solve(rhs)
+
+    saved = factor.SPDFactor, reduction.SPDFactor, shell_element.to_global, reduction.solve_many
     factor.SPDFactor = reduction.SPDFactor = GeneralLU
     shell_element.to_global = dense_transform
+    reduction.solve_many = one_factor
     try:
         yield
     finally:
-        factor.SPDFactor, reduction.SPDFactor, shell_element.to_global = saved
+        factor.SPDFactor, reduction.SPDFactor, shell_element.to_global, reduction.solve_many = saved
 
 
 def in_process():

@@ -2,7 +2,8 @@
 
 - the element transform ``Tᵀ k T`` by 3 × 3 blocks against the dense 24 × 24 triple product;
 - the symmetric-mode factorisation (:class:`railvib.fe.factor.SPDFactor`) against SuperLU's general
-  pivoting factorisation: free-free frequencies, Craig-Bampton and Guyan reduced matrices to 1e-8.
+  pivoting factorisation: free-free frequencies, Craig-Bampton and Guyan reduced matrices to 1e-8;
+- the block tridiagonal Cholesky of the constraint modes against SuperLU's solve.
 
 Both solvers orient eigenvectors the same way (:func:`railvib.fe.model.orient`), so the reduced mass
 matrices agree with their signs.
@@ -19,7 +20,7 @@ import scipy.sparse.linalg as spla
 
 from railvib.fe import factor, reduction
 from railvib.fe.carbody_file import default_interface
-from railvib.fe.factor import SPDFactor
+from railvib.fe.factor import BlockTridiagonalCholesky, SPDFactor, block_starts
 from railvib.fe.model import free_free_modes
 from railvib.fe.reduction import craig_bampton, guyan, map_points
 from railvib.fe.shell import CarbodyShellSpec, carbody_shell
@@ -93,8 +94,36 @@ def test_reduced_matrices_agree_with_general_lu(shell, rows, method, monkeypatch
 
     fast = reduce()
     monkeypatch.setattr(reduction, "SPDFactor", GeneralLU)
+    monkeypatch.setattr(reduction, "solve_many", lambda matrix, rhs, lu: lu.solve(rhs))
     slow = reduce()
     assert rel(fast.stiffness, slow.stiffness) < 1e-8
     assert rel(fast.mass, slow.mass) < 1e-8
     if method == "craig-bampton":
         np.testing.assert_allclose(fast.fixed_interface_hz, slow.fixed_interface_hz, rtol=1e-8)
+
+
+def test_block_tridiagonal_cholesky_solves_like_superlu(shell, rows):
+    # the interior stiffness of a reduction and the constraint-mode right-hand sides (zero away from
+    # their node, so the forward sweep starts late for most columns)
+    b = shell.model.translation_dofs(rows).ravel()
+    i = np.setdiff1d(np.arange(shell.model.n_dof), b)
+    k = shell.model.stiffness
+    kii, kib = sp.csc_matrix(k[i][:, i]), k[i][:, b].toarray()
+    block = BlockTridiagonalCholesky(kii)
+    # the blocks: every row couples to its own block and the one before only
+    a = sp.csr_matrix(kii)[block.perm][:, block.perm].tocoo()
+    blk = np.searchsorted(block.starts, np.arange(kii.shape[0]), side="right") - 1
+    assert np.all(np.abs(blk[a.row] - blk[a.col]) <= 1) and block.starts[-1] == kii.shape[0]
+    assert block.fill < kii.shape[0] ** 2 / 20  # banded, far from dense
+    x = block.solve(kib)
+    ref = SPDFactor(kii).solve(kib)
+    assert rel(x, ref) < 1e-10
+    assert rel(kii @ x, kib) < 1e-10
+    assert rel(block.solve(kib[:, 7]), ref[:, 7]) < 1e-10  # one vector, and a column taken alone
+
+
+def test_block_tridiagonal_cholesky_refuses_an_indefinite_matrix():
+    a = sp.diags([np.ones(9), -1.5 * np.ones(10), np.ones(9)], [-1, 0, 1])
+    with pytest.raises(np.linalg.LinAlgError):
+        BlockTridiagonalCholesky(a).solve(np.ones(10))
+    assert block_starts(sp.csr_matrix(a)).tolist() == list(range(11))  # a tridiagonal matrix: blocks of one row

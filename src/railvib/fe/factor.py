@@ -10,6 +10,13 @@ pivoting factorisation is used instead.
 
 Solves take one vector or a block of right-hand sides (``(n, k)``), which SuperLU treats in one pass.
 scipy is imported when a matrix is factored, so that reading FE results from the cache needs none of it.
+
+Many right-hand sides at once (the constraint modes of a reduction: one per boundary DOF, hundreds) are
+solved faster by :class:`BlockTridiagonalCholesky`: in reverse Cuthill–McKee order a shell carbody's
+stiffness is block tridiagonal (blocks of a few cross-sections), and a dense Cholesky of those blocks
+solves with BLAS-3 (``dtrsm``, ``dgemm``) where SuperLU's triangular solves run at BLAS-2 speed. It
+has more non-zeros than SuperLU's supernodal factors, so it is used where it pays: many right-hand sides
+and a factor that fits (:func:`solve_many`).
 """
 
 from __future__ import annotations
@@ -64,3 +71,130 @@ class SPDFactor:
         import scipy.sparse.linalg as spla
 
         return spla.LinearOperator(self.shape, matvec=self._lu.solve, matmat=self._lu.solve, dtype=float)
+
+
+class BlockTridiagonalCholesky:
+    """A dense-block Cholesky factorisation of a sparse SPD ``matrix`` in its block tridiagonal form.
+
+    The rows are put in reverse Cuthill–McKee order; the blocks are the smallest ones for which every
+    row couples only to its own block and the one before (block k+1 ends after the last row whose first
+    non-zero lies in block k or before). Then ``A = L Lᵀ`` with ``L`` block lower bidiagonal: diagonal
+    blocks ``L_k`` (dense Cholesky of the Schur complement ``A_kk - C_k-1 C_k-1ᵀ``) and sub-diagonal
+    blocks ``C_k = A_k+1,k L_k⁻ᵀ``. The ordering is made at once (:attr:`fill`, :meth:`flops` say what
+    the factor will cost), the factorisation on the first :meth:`solve`.
+
+    Raises :class:`numpy.linalg.LinAlgError` (from :meth:`solve`) when a block is not positive definite.
+    """
+
+    def __init__(self, matrix) -> None:
+        import scipy.sparse as sp
+        from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+        a = sp.csr_matrix(matrix)
+        self.shape = a.shape
+        self.perm = reverse_cuthill_mckee(a, symmetric_mode=True)
+        self._a = a[self.perm][:, self.perm].tocsr()
+        self.starts = block_starts(self._a)
+        z = np.diff(self.starts).astype(float)
+        self.fill = float(np.sum(z * (z + 1) / 2) + np.sum(z[1:] * z[:-1]))
+        self._factor_flops = float(np.sum(z**3) / 3 + np.sum(z[1:] ** 2 * z[:-1]) + np.sum(z[:-1] ** 2 * z[1:]))
+        self.diag: list[np.ndarray] = []
+        self.sub: list[np.ndarray] = []
+
+    def flops(self, n_rhs: int) -> float:
+        """Floating-point operations of the factorisation and of one solve with ``n_rhs`` right-hand sides."""
+        return self._factor_flops + 4.0 * self.fill * n_rhs
+
+    def _factor(self) -> None:
+        import scipy.linalg as sla
+        from scipy.linalg.blas import dtrsm
+
+        a, s = self._a, self.starts
+        c = None
+        for k in range(s.size - 1):
+            d = a[s[k]:s[k + 1], s[k]:s[k + 1]].toarray()
+            if c is not None:
+                d -= c @ c.T
+            lk = sla.cholesky(d, lower=True, overwrite_a=True, check_finite=False)
+            self.diag.append(lk)
+            if k + 2 < s.size:
+                c = dtrsm(1.0, lk, a[s[k + 1]:s[k + 2], s[k]:s[k + 1]].toarray(), side=1, lower=1, trans_a=1)
+                self.sub.append(c)
+        self._a = None
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``A⁻¹ rhs`` for one right-hand side (N,) or many (N, k). Columns are taken in the order of their
+        first non-zero, so the forward sweep skips the blocks above it (constraint-mode right-hand sides are
+        zero away from their node)."""
+        from scipy.linalg.blas import dtrsm
+
+        if not self.diag:
+            self._factor()
+        b = np.asarray(rhs, dtype=float)
+        vector = b.ndim == 1
+        b = b.reshape(b.shape[0], -1)[self.perm]
+        nz = b != 0
+        first = np.where(nz.any(axis=0), nz.argmax(axis=0), b.shape[0])
+        cols = np.argsort(first, kind="stable")
+        first = first[cols]
+        # transposed, C-ordered blocks (columns x rows): their transpose is the Fortran array BLAS takes
+        bt = np.ascontiguousarray(b[:, cols].T)
+        s = self.starts
+        nblk = len(self.diag)
+        yt: list[np.ndarray] = []
+        for k in range(nblk):  # L y = b, the columns still zero above this block left out
+            m = int(np.searchsorted(first, s[k + 1]))
+            r = np.array(bt[:m, s[k]:s[k + 1]])
+            if k and m:
+                r -= yt[k - 1][:m] @ self.sub[k - 1].T
+            full = np.zeros((bt.shape[0], s[k + 1] - s[k]))
+            if m:
+                full[:m] = dtrsm(1.0, self.diag[k], r.T, lower=1, overwrite_b=1).T
+            yt.append(full)
+        xt: list[np.ndarray] = [None] * nblk
+        for k in range(nblk - 1, -1, -1):  # Lᵀ x = y
+            r = yt[k]
+            if k + 1 < nblk:
+                r -= xt[k + 1] @ self.sub[k]
+            xt[k] = dtrsm(1.0, self.diag[k], r.T, lower=1, trans_a=1, overwrite_b=1).T
+        out = np.empty(b.shape)
+        out[np.ix_(self.perm, cols)] = np.hstack(xt).T
+        return out[:, 0] if vector else out
+
+
+def block_starts(a) -> np.ndarray:
+    """Block boundaries (m + 1,) of a symmetric sparse CSR matrix, smallest blocks in which every row couples
+    only to its own block and the block before (see :class:`BlockTridiagonalCholesky`)."""
+    n = a.shape[0]
+    counts = np.diff(a.indptr)
+    rows = np.repeat(np.arange(n), counts)
+    first = np.full(n, n)
+    np.minimum.at(first, rows, a.indices)
+    first = np.minimum(first, np.arange(n))
+    reach = np.full(n, -1)
+    np.maximum.at(reach, first, np.arange(n))  # reach[c]: the last row whose first non-zero is column c
+    reach = np.maximum.accumulate(reach)
+    starts = [0, min(1, n)]
+    while starts[-1] < n:
+        starts.append(max(int(reach[starts[-1] - 1]) + 1, starts[-1] + 1))
+    return np.array(starts, dtype=int)
+
+
+#: BLAS-3 block solves run about ten times as many flops per second as SuperLU's triangular solves
+#: (measured on the shell carbodies: 8-11 x on one core).
+BLOCK_SPEEDUP = 10.0
+
+
+def solve_many(matrix, rhs: np.ndarray, lu: SPDFactor) -> np.ndarray:
+    """``A⁻¹ rhs`` for a sparse SPD ``matrix`` (factored by ``lu``) and many right-hand sides (N, k):
+    by :class:`BlockTridiagonalCholesky` where its flops, at :data:`BLOCK_SPEEDUP`, cost less than
+    SuperLU's solve (hundreds of right-hand sides on a coarse shell), else by ``lu``."""
+    b = np.asarray(rhs, dtype=float)
+    if b.ndim == 2 and b.shape[1] >= 32:
+        block = BlockTridiagonalCholesky(matrix)
+        if block.flops(b.shape[1]) < BLOCK_SPEEDUP * 2.0 * lu.nnz * b.shape[1]:
+            try:
+                return block.solve(b)
+            except np.linalg.LinAlgError:  # not positive definite after all: SuperLU's pivots decide
+                pass
+    return lu.solve(b)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railvib.errors import AnalysisError, SpecError
-from railvib.fe.factor import SPDFactor
+from railvib.fe.factor import SPDFactor, solve_many
 from railvib.fe.modal_data import ModalData
 from railvib.fe.model import FEModel, orient, split_rigid
 
@@ -142,7 +142,7 @@ def _condense(model: FEModel, b: np.ndarray, i: np.ndarray):
         raise AnalysisError(f"reduction: {b.size} boundary DOFs leave the interior singular ({exc}); expected "
                             "interface nodes that hold every rigid-body motion (>= 3 non-collinear nodes)")
     stage("constraint modes")
-    x = -lu.solve(kib)  # the constraint modes: one factorisation, all boundary DOFs as right-hand sides
+    x = -solve_many(kii, kib, lu)  # the constraint modes: all boundary DOFs as right-hand sides at once
     if not np.all(np.isfinite(x)):
         raise AnalysisError("reduction: interior stiffness is singular, expected interface nodes that hold "
                             "every rigid-body motion (>= 3 non-collinear nodes)")
