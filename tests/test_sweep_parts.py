@@ -102,3 +102,34 @@ def test_threads_give_the_same_numbers():
 def test_threads_must_be_a_positive_integer(bad):
     with pytest.raises(AnalysisError, match=f"threads={bad!r}"):
         sweep(parse_study(STUDY), threads=bad)
+
+
+def test_the_peak_search_gives_the_grid_maximum(stack):
+    plan, model, values = stack
+    st = StackedSystem(model.structure, model.at(values), model.pattern)
+    i = plan.needs.inputs.index("force:transformer")
+    o = plan.needs.outputs.index("acceleration:carbody@12.5")
+    peak = lambda h: np.abs(h).max(axis=1)
+    for omega in (2 * np.pi * np.geomspace(0.5, 100.0, 1000), 2 * np.pi * np.linspace(1.0, 40.0, 333)):
+        full, _ = st.frf_reduce(o, i, omega, peak)
+        got, fallbacks = st.frf_peak(o, i, omega)
+        np.testing.assert_allclose(got, full, rtol=1e-13)
+        assert fallbacks == 0
+    # a grid out of order takes every frequency; the answer is the same
+    omega = 2 * np.pi * np.geomspace(0.5, 100.0, 400)[::-1]
+    np.testing.assert_allclose(st.frf_peak(o, i, omega)[0], st.frf_reduce(o, i, omega, peak)[0], rtol=1e-13)
+
+
+def test_a_wrong_modal_sum_falls_back_to_direct_solves(stack, monkeypatch):
+    plan, model, values = stack
+    st = StackedSystem(model.structure, model.at(values[:4]), model.pattern)
+    i = plan.needs.inputs.index("force:transformer")
+    o = plan.needs.outputs.index("acceleration:carbody@12.5")
+    omega = 2 * np.pi * np.geomspace(0.5, 100.0, 500)
+    part = st.part((i,))
+    lam, left, right, d, e = part.modal()
+    part._modal = (lam, left, right * 1.01, d, e, None)  # residues 1 % off
+    direct = np.abs(part.frf_direct(o, i, omega)).max(axis=1)
+    got, fallbacks = st.frf_peak(o, i, omega)
+    assert fallbacks == 4
+    np.testing.assert_allclose(got, direct, rtol=1e-12)

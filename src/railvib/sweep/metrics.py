@@ -252,6 +252,12 @@ class FrfPeak(_Frf):
     def reduce(self, h):
         return np.abs(h).max(axis=1)
 
+    def evaluate(self, stack, ctx):
+        # the grid's maximum, the modal sum taken only where a bound says the peak can be
+        vals, fallbacks = stack.frf_peak(ctx.out(self.output), ctx.inp(self.input), 2 * np.pi * self.freq)
+        ctx.note_fallbacks(fallbacks)
+        return vals, None
+
 
 @register_metric
 @dataclass(frozen=True)

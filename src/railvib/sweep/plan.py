@@ -71,8 +71,35 @@ def study_digest(study: Study) -> str:
     return hashlib.sha256(study.source.encode()).hexdigest()[:16]
 
 
+_PLANS: OrderedDict = OrderedDict()  # (study, vehicle, plane, speed) -> Plan: a study run again plans once
+_PLANS_MAX = 8
+
+
 def make_plan(study: Study) -> Plan:
-    """Check the metrics on the base vehicle and classify the keys (see module notes)."""
+    """Check the metrics on the base vehicle and classify the keys (see module notes).
+
+    A plan is remembered per process by the study's text, the vehicle's value, the plane and the speed: a
+    study run again (an optimiser's rounds, the explorer, a benchmark) skips the checks and assemblies.
+    """
+    import dataclasses
+
+    key = (study_digest(study), hashlib.sha256(repr(study.vehicle).encode()).hexdigest(), study.plane,
+           study.speed_kmh)
+    with _models_lock:
+        known = _PLANS.get(key)
+        if known is not None:
+            _PLANS.move_to_end(key)
+    if known is not None:
+        return known if known.study is study else dataclasses.replace(known, study=study)
+    plan = _new_plan(study)
+    with _models_lock:
+        _PLANS[key] = plan
+        while len(_PLANS) > _PLANS_MAX:
+            _PLANS.popitem(last=False)
+    return plan
+
+
+def _new_plan(study: Study) -> Plan:
     from railvib.analysis.modes import modal_analysis
     from railvib.models.build import system as build_system
 
