@@ -10,6 +10,9 @@ broadcasts ``eigh``, ``eig`` and ``solve`` over stacks):
   the modal sum is taken per conjugate pair in real arithmetic,
   ``(a + iωb) / (|λ|² − ω² − 2iω Re λ)``. Each point is checked against direct solves at a few
   frequencies and recomputed by direct solves where they differ by more than ``MODAL_RTOL`` of its peak;
+- the peak of a frequency response (``frf_peak``): the modal sum only on the frequency segments whose
+  bound reaches the peak, which is still the grid's maximum;
+- responses to given inputs on the DOFs those inputs reach (:func:`reached_dofs`);
 - static deflection: ``K_static x = f_gravity``;
 - impact: the exact first-order-hold recursion of the diagonal modal system.
 
