@@ -194,3 +194,25 @@ def test_advisor_keeps_the_sequential_nelder_mead_answer(case):
         assert s.stage == r["stage"]
         for key in ("stiffness", "damping", "damping_ratio", "frequency_hz"):
             assert getattr(s, key) == pytest.approx(r[key], rel=1e-6), key
+
+
+def test_paired_rms_is_two_frf_rms_from_one_modal_form(emu):
+    # the advisor's two objectives share one modal form per point; each equals its own frf_rms to round-off
+    from railvib.design.objective import paired
+    from railvib.sweep.metrics import FrfRms
+    from railvib.sweep.plan import evaluate_values, make_plan
+    from railvib.sweep.study import Study
+
+    eq = emu.unit("cooling-unit")
+    car = f"acceleration:carbody@{eq.position:.9g}"
+    keys = ("equipment.cooling-unit.mount_stiffness", "equipment.cooling-unit.mount_damping")
+    probe = (np.array([1e5, 1e7]), np.array([0.0, 1e4]))
+    values = np.array([[eq.mount_stiffness, eq.mount_damping], [3e5, 2e3], [2e6, 50.0]])
+    out = {}
+    for label, metrics in (("paired", paired("a", "b", "force:cooling-unit", "wheelset:1", car, (0.5, 100.0), 300)),
+                           ("own", (FrfRms("a", "force:cooling-unit", car, (0.5, 100.0), 300),
+                                    FrfRms("b", "wheelset:1", car, (0.5, 100.0), 300)))):
+        plan = make_plan(Study(emu, keys, probe, "zip", metrics, 512, f"paired-test-{label}", None))
+        out[label], _ = evaluate_values(plan, values)
+    assert np.all(out["own"] > 0) and out["own"][0, 1] != out["own"][0, 2]
+    np.testing.assert_allclose(out["paired"], out["own"], rtol=1e-12)

@@ -180,17 +180,18 @@ def _current_stages(spec: VehicleSpec, unit: str) -> tuple[StageDesign, ...]:
 
 
 def _metrics(spec: VehicleSpec, unit: str, objective: str):
-    from railvib.sweep.metrics import FrfRms, StaticDeflection
+    from railvib.design.objective import paired
+    from railvib.sweep.metrics import StaticDeflection
     from railvib.sweep.ride_metric import RideIndex
 
     x = spec.unit(unit).position
     car = f"acceleration:carbody@{x:.9g}"
+    # the two r.m.s. of one output from one modal form per point (railvib.design.objective)
     if objective == "carbody":
-        objs = (FrfRms("carbody_unit_force", f"force:{unit}", car, BAND_HZ, FRF_POINTS),
-                FrfRms("carbody_track", "wheelset:1", car, BAND_HZ, FRF_POINTS))
+        objs = paired("carbody_unit_force", "carbody_track", f"force:{unit}", "wheelset:1", car, BAND_HZ, FRF_POINTS)
     elif objective == "unit":
-        objs = (FrfRms("unit_unit_force", f"force:{unit}", f"acceleration:{unit}", BAND_HZ, FRF_POINTS),
-                FrfRms("unit_track", "wheelset:1", f"acceleration:{unit}", BAND_HZ, FRF_POINTS))
+        objs = paired("unit_unit_force", "unit_track", f"force:{unit}", "wheelset:1", f"acceleration:{unit}",
+                      BAND_HZ, FRF_POINTS)
     else:
         objs = (RideIndex("ride_wb", f"carbody@{x:.9g}", spec.design_speed, RIDE_TRACK, "rms_wb", None, 300),)
     return objs + (StaticDeflection("static_deflection", unit, "total"),)
