@@ -65,6 +65,7 @@ class Plan:
     units: dict
     digest: str
     references: dict = field(default_factory=dict)  # metric name -> the nominal mode shape it follows
+    model: AffineModel | None = None  # when every key is affine: the one model (travels to Dask workers)
 
 
 def study_digest(study: Study) -> str:
@@ -129,13 +130,11 @@ def _new_plan(study: Study) -> Plan:
     units = {m.name: m.units(system) for m in study.metrics}
     references = {m.name: r for m in study.metrics if (r := m.reference(modes)) is not None}
     references.update({f"{name}:mass": np.diag(system.m).copy() for name in list(references)})  # MAC weights
-    plan = Plan(study, needs, tuple(affine), tuple(float(p) for p in probes), tuple(bad), units,
-                study_digest(study), references)
+    model = None
     if all(affine):  # the one affine model, from the assemblies the classification made
-        model = affine_model(spec, list(study.keys), list(plan.probes), needs, bundles)
-        with _models_lock:
-            _remember(_model_key(plan, {}), model)
-    return plan
+        model = affine_model(spec, list(study.keys), [float(p) for p in probes], needs, bundles)
+    return Plan(study, needs, tuple(affine), tuple(float(p) for p in probes), tuple(bad), units,
+                study_digest(study), references, model)
 
 
 _CHECKED: OrderedDict = OrderedDict()  # (vehicle digest, key, value) -> "" or the validation message
@@ -183,6 +182,8 @@ class _Context:
 
 def _group_model(plan: Plan, fixed: dict) -> AffineModel:
     """The affine model of the group of points that share the values ``fixed`` of the non-affine keys."""
+    if not fixed and plan.model is not None:
+        return plan.model
     key = _model_key(plan, fixed)
     with _models_lock:  # built once, by the first thread that needs it
         if key in _models:
