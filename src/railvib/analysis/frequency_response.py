@@ -53,8 +53,8 @@ residues cannot resolve values below about ``1e-12`` of the peak; ask for ``"dir
 
 from __future__ import annotations
 
-import dataclasses
 import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -117,44 +117,66 @@ class ModalForm:
 
 
 def _is_symmetric(a: np.ndarray) -> bool:
-    return bool(np.abs(a - a.T).max(initial=0.0) <= 1e-12 * max(np.abs(a).max(initial=0.0), 1e-300))
+    return bool(np.abs(a - a.T).max() <= 1e-12 * max(np.abs(a).max(), 1e-300))
+
+
+def _first_order(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple:
+    """The real first-order form ``a, b, c, d, e`` the modes diagonalise, its basis, and the modes of
+    ``a`` (:func:`_real_modes`), remembered by the content of the matrices they come from."""
+    form = _undamped_first_order(system, out, cols)
+    if form is not None:
+        return (*form, "undamped modes")
+    sub = OutputSet(out.names, out.quantities, out.sd, out.sv, out.sa, out.td[:, cols], out.tv[:, cols])
+    ss = _state_space(system, sub, cols)
+    a, (scale, _perm) = scipy.linalg.matrix_balance(ss.a, permute=False, separate=True)
+    modes = eigen_memo.memo("modes of a real state matrix", (a,), lambda: _real_modes(a))
+    return a, ss.b / scale[:, None], ss.c * scale[None, :], ss.d, ss.e, modes, "state space"
 
 
 def _undamped_first_order(system: LinearSystem, out: OutputSet, cols: list[int]):
-    """Scaled first-order form in undamped modal coordinates, or ``None`` if M, K are unsuitable."""
+    """Scaled first-order form in undamped modal coordinates and its modes, or ``None`` if M, K are
+    unsuitable."""
     if system.n_internal:
         return _undamped_first_order_internal(system, out, cols)
-    try:
-        w2, phi, s, cm, a = eigen_memo.memo("undamped first-order form", (system.m, system.c, system.k),
-                                            lambda: _undamped_state_matrix(system.m, system.c, system.k))
+    m, c, k = system.m, system.c, system.k
+    try:  # the undamped modes and the complex modes of the state matrix they give, in one memory
+        w2, phi, s, cm, a, *modes = eigen_memo.memo("undamped and complex modes", (m, c, k),
+                                                    lambda: _undamped_modes(m, c, k))
     except np.linalg.LinAlgError:  # M not positive definite
         return None
     if a is None:
         return None
-    p0, p1 = phi.T @ system.b0[:, cols], phi.T @ system.b1[:, cols]
+    b0, b1 = system.b0, system.b1
+    if cols != list(range(b0.shape[1])):
+        b0, b1 = b0[:, cols], b1[:, cols]
+    p0, p1 = phi.T @ b0, phi.T @ b1
     dd, dv, da = out.sd @ phi, out.sv @ phi, out.sa @ phi
-    b = np.vstack([s[:, None] * p1, p0 - cm @ p1])
-    c = np.hstack([(dd - da * w2) / s, dv - da @ cm])
-    d = out.td[:, cols] + dv @ p1 + da @ (p0 - cm @ p1)
+    bv = p0 - cm @ p1
+    b = np.concatenate([s[:, None] * p1, bv])
+    c = np.concatenate([(dd - da * w2) / s, dv - da @ cm], axis=1)
+    d = out.td[:, cols] + dv @ p1 + da @ bv
     e = out.tv[:, cols] + da @ p1
-    return a, b, c, d, e
+    return a, b, c, d, e, tuple(modes)
 
 
-def _undamped_state_matrix(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> tuple:
-    """The system's part of :func:`_undamped_first_order`: ``Ω²``, ``Φ``, the scaling ``s``, ``ΦᵀCΦ``
-    and the state matrix (all ``None`` where M or K is not symmetric)."""
+def _undamped_modes(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> tuple:
+    """The system's part of :func:`_undamped_first_order`: ``Ω²``, ``Φ``, the scaling ``s``, ``ΦᵀCΦ``,
+    the state matrix and its :func:`_real_modes` (all ``None`` where M or K is not symmetric)."""
     if not (_is_symmetric(m) and _is_symmetric(k)):
-        return None, None, None, None, None
-    w2, phi = scipy.linalg.eigh(k, m, check_finite=False)
+        return (None,) * 11
+    w2, phi, info = scipy.linalg.lapack.dsygvd(k, m)  # scipy.linalg.eigh(k, m)'s call, without its checks
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dsygvd failed (info={info}): M is not positive definite")
     n = m.shape[0]
-    omega = np.sqrt(np.clip(w2, 0.0, None))
+    omega = np.sqrt(np.maximum(w2, 0.0))
     s = np.where(omega > 1e-9 * max(omega.max(), 1e-300), omega, 1.0)  # rigid-body modes stay unscaled
     cm = phi.T @ c @ phi
     a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.diag(s)
-    a[n:, :n] = np.diag(-w2 / s)
-    a[n:, n:] = -cm
-    return w2, phi, s, cm, a
+    flat = a.reshape(-1)
+    flat[n:n * (2 * n + 1):2 * n + 1] = s  # the diagonal of the upper right block
+    flat[2 * n * n:2 * n * n + n * (2 * n + 1):2 * n + 1] = -w2 / s  # of the lower left block
+    np.negative(cm, out=a[n:, n:])
+    return w2, phi, s, cm, a, *_real_modes(a)
 
 
 def _undamped_first_order_internal(system: LinearSystem, out: OutputSet, cols: list[int]):
@@ -199,7 +221,8 @@ def _undamped_first_order_internal(system: LinearSystem, out: OutputSet, cols: l
     d = out.td[:, cols] + dv @ p1 + dvu @ bu + da @ bv
     e = out.tv[:, cols] + da @ p1
     a_bal, (scale, _perm) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
-    return a_bal, b / scale[:, None], c * scale[None, :], d, e
+    modes = eigen_memo.memo("modes of a real state matrix", (a_bal,), lambda: _real_modes(a_bal))
+    return a_bal, b / scale[:, None], c * scale[None, :], d, e, modes
 
 
 def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] | None = None) -> ModalForm:
@@ -221,28 +244,49 @@ def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] |
     """
     cols = _input_columns(system, inputs)
     _check_outputs(system, outputs)
-    form = _undamped_first_order(system, outputs, cols)
-    if form is not None:
-        a, b, c, d, e = form
-        basis = "undamped modes"
-    else:
-        sub = OutputSet(outputs.names, outputs.quantities, outputs.sd, outputs.sv, outputs.sa,
-                        outputs.td[:, cols], outputs.tv[:, cols])
-        ss = _state_space(system, sub, cols)
-        a_bal, (scale, _perm) = scipy.linalg.matrix_balance(ss.a, permute=False, separate=True)
-        a, b, c, d, e = a_bal, ss.b / scale[:, None], ss.c * scale[None, :], ss.d, ss.e
-        basis = "state space"
-    lam, v, cond, lu, piv = eigen_memo.memo("modes of a real state matrix", (a,), lambda: _modes(a))
-    right = np.full(b.shape, np.nan, complex) if lu is None else scipy.linalg.lapack.zgetrs(lu, piv, b.astype(complex))[0]
-    return ModalForm(lam.copy(), v.copy(), np.array(a), b, c, d, e, c @ v, right, cond, basis)
+    a, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = _first_order(system, outputs, cols)
+    v = _complex_vectors(wi, vr)
+    if lu is None:
+        right = np.full(b.shape, np.nan, complex)
+    else:  # V = VR T with T's 2 x 2 blocks [[1, 1], [i, -i]] on each pair: V⁻¹ b = T⁻¹ VR⁻¹ b
+        z = scipy.linalg.lapack.dgetrs(lu, piv, b)[0]
+        right = z.astype(complex)
+        first = np.flatnonzero(wi > 0)
+        right[first] = 0.5 * (z[first] - 1j * z[first + 1])
+        right[first + 1] = np.conj(right[first])
+    return ModalForm(wr + 1j * wi, v, np.array(a), b, c, d, e, c @ v, right, cond, basis)
 
 
-def _modes(a: np.ndarray) -> tuple:
-    """``λ``, the unit eigenvectors ``V``, their condition number and the LU factors of ``V`` (``None``
-    where ``V`` is singular or too ill-conditioned to solve with)."""
-    lam, v = _eig(a)
-    v = v / np.linalg.norm(v, axis=0)
-    return (lam, v, *_condition(v))
+def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple:
+    """The modal form's basis and condition number; its eigenvalues and the largest ``|L_ik|`` of each
+    output and ``|R_kj|`` of each input (the scale of the check); the operands of the modal sum (none
+    of these where the eigenvector matrix could not be factorised).
+
+    The factors of the poles with ``Im λ ≥ 0`` come from LAPACK's real eigenvectors: a pair's
+    ``v = x + iy`` is two real columns, so ``L = c x + i c y`` and, with ``z = VR⁻¹ b`` from the real LU
+    the condition estimate needed anyway, ``R = (z_x − i z_y) / 2``.
+    """
+    _, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = _first_order(system, outputs, cols)
+    if lu is None:
+        return basis, cond
+    z = scipy.linalg.lapack.dgetrs(lu, piv, b)[0]
+    lv = c @ vr
+    keep = (wi >= 0).nonzero()[0]  # a pair's upper pole comes first, its conjugate next
+    pair = wi[keep] > 0
+    nxt = keep + pair
+    left = lv[:, keep] + 1j * (lv[:, nxt] * pair)
+    right = z[keep] - 1j * (z[nxt] * pair[:, None])
+    right[pair] *= 0.5
+    lam = wr + 1j * wi
+    return (basis, cond, lam, np.abs(left).max(axis=1), np.abs(right).max(axis=0),
+            *modal_sum.weights(lam[keep], left, right, d, e))
+
+
+def _real_modes(a: np.ndarray) -> tuple:
+    """``dgeev``'s eigenvalues (real and imaginary parts) and real eigenvector matrix ``VR`` of ``a``
+    (unit columns: a pair's ``x + iy`` has ``|x|² + |y|² = 1``), and :func:`_condition` of ``VR``."""
+    wr, wi, vr = _geev(a)
+    return (wr, wi, vr, *_condition(vr))
 
 
 @functools.lru_cache(maxsize=64)
@@ -252,35 +296,47 @@ def _geev_lwork(n: int) -> int:
     return max(1, int(work.real)) if info == 0 else max(1, 4 * n)
 
 
-def _eig(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues and right eigenvectors of a real matrix: ``scipy.linalg.eig(a)``'s numbers (the same
-    ``dgeev`` call) without its wrapper's checks and per-pair loop, which cost half as much as the
-    eigensolution of a vehicle's 32 states."""
+def _geev(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``dgeev`` of a real matrix as ``scipy.linalg.eig`` calls it: ``wr``, ``wi`` and ``VR``."""
     wr, wi, _, vr, info = scipy.linalg.lapack.dgeev(a, compute_vl=0, lwork=_geev_lwork(a.shape[0]))
     if info != 0:
         raise np.linalg.LinAlgError(f"eig algorithm (dgeev) did not converge (info={info})")
+    return wr, wi, vr
+
+
+def _complex_vectors(wi: np.ndarray, vr: np.ndarray) -> np.ndarray:
+    """The complex eigenvectors from ``dgeev``'s real ``VR``: a pair's columns hold Re and Im of its first."""
     v = vr.astype(complex)
-    first = np.flatnonzero(wi > 0)  # a complex pair: columns j, j+1 hold Re and Im of the first vector
+    first = np.flatnonzero(wi > 0)
     v.imag[:, first] = vr[:, first + 1]
     v[:, first + 1] = np.conj(v[:, first])
-    return wr + 1j * wi, v
+    return v
+
+
+def _eig(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and right eigenvectors of a real matrix: ``scipy.linalg.eig(a)``'s numbers (the same
+    ``dgeev`` call) without its wrapper's checks and per-pair loop."""
+    wr, wi, vr = _geev(a)
+    return wr + 1j * wi, _complex_vectors(wi, vr)
 
 
 def _condition(v: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]:
-    """The 1-norm condition number of ``v`` (LAPACK's estimate from the LU factors) and the factors.
+    """The 1-norm condition number of the real eigenvector matrix ``v`` (LAPACK's estimate from the LU
+    factors) and the factors.
 
-    One LU factorisation serves the estimate and ``v⁻¹ b`` (an SVD for the 2-norm condition cost more
-    than the rest of the modal form); the estimate is within a factor ``n`` of the 2-norm condition
-    number, far inside the orders of magnitude :data:`MODAL_MAX_CONDITION` separates. The factors are
-    ``None`` where ``v`` is singular, non-finite or conditioned beyond 1e15.
+    ``V = VR T`` with ``T``'s blocks ``[[1, 1], [i, −i]] = √2 × unitary`` on the pairs, so the 2-norm
+    condition numbers of ``V`` and ``VR`` agree to within ``√2``, and the 1-norm estimate is within a
+    factor ``n`` of them, far inside the orders of magnitude :data:`MODAL_MAX_CONDITION` separates. One
+    real LU factorisation serves the estimate and ``VR⁻¹ b``. The factors are ``None`` where ``v`` is
+    singular, non-finite or conditioned beyond 1e15.
     """
-    if not np.all(np.isfinite(v)):
+    if not np.isfinite(v).all():
         return float("inf"), None, None
-    lu, piv, info = scipy.linalg.lapack.zgetrf(v)
+    lu, piv, info = scipy.linalg.lapack.dgetrf(v)
     if info != 0:
         return float("inf"), None, None
     anorm = np.abs(v).sum(axis=0).max()
-    rcond, _ = scipy.linalg.lapack.zgecon(lu, anorm, norm="1")
+    rcond, _ = scipy.linalg.lapack.dgecon(lu, anorm, norm="1")
     cond = float("inf") if rcond <= 0 else float(1.0 / rcond)
     if not cond < 1e15:
         return cond, None, None
@@ -316,49 +372,34 @@ def _check_outputs(system: LinearSystem, outputs: OutputSet) -> None:
                                 f"for {n} DOFs and {m} inputs")
 
 
-def _chunks(nf: int, bytes_per_freq: int):
-    step = max(1, _CHUNK_BYTES // max(bytes_per_freq, 1))
-    for start in range(0, nf, step):
-        yield slice(start, min(nf, start + step))
-
-
 def _direct(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.ndarray) -> np.ndarray:
     """H as (nf, p, m) by stacked dense solves."""
     n, p, nm = system.n, len(out.names), len(cols)
-    b0, b1 = system.b0[:, cols], system.b1[:, cols]
-    td, tv = out.td[:, cols], out.tv[:, cols]
-    hyst = system.hysteretic
-    if hyst:
-        b0h = np.zeros_like(b0) if system.b0h is None else system.b0h[:, cols]
-        if system.kh is None:
-            system = dataclasses.replace(system, kh=np.zeros((n, n)))
+    b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
+    if cols != list(range(b0.shape[1])):
+        b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
+    kh = b0h = None
+    if system.hysteretic:
+        kh, b0h = system.kh, (None if system.b0h is None else system.b0h[:, cols])
     h = np.empty((omega.size, p, nm), complex)
-    for sl in _chunks(omega.size, 16 * (2 * n * n + 2 * n * nm)):
+    step = max(1, _CHUNK_BYTES // (16 * (2 * n * n + 2 * n * nm)))
+    for start in range(0, omega.size, step):
+        sl = slice(start, min(omega.size, start + step))
         w = omega[sl, None, None]
         z = np.empty((w.shape[0], n, n), complex)  # K - ω² M + iω C, written in place
         np.multiply(-(w**2), system.m, out=z.real)
         z.real += system.k
         np.multiply(w, system.c, out=z.imag)
         rhs = b0[None] + 1j * w * b1[None]
-        if hyst:
-            z.imag += system.kh
+        if kh is not None:
+            z.imag += kh
+        if b0h is not None:
             rhs = rhs + 1j * b0h[None]
         x = np.linalg.solve(z, rhs)
         h[sl] = out.sd @ x + 1j * w * (out.sv @ x) - w**2 * (out.sa @ x) + td[None] + 1j * w * tv[None]
         if out.sh is not None:
             h[sl] += 1j * (out.sh @ x + out.th[:, cols][None])
     return h
-
-
-def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple:
-    """The modal form's basis and condition number; its eigenvalues and the largest ``|L_ik|`` of each
-    output and ``|R_kj|`` of each input (the scale of the check); the operands of the modal sum (none
-    of these where the eigenvector matrix could not be factorised)."""
-    form = modal_form(system, outputs, [system.inputs[j].name for j in cols])
-    if not np.isfinite(form.condition):
-        return form.basis, form.condition
-    return (form.basis, form.condition, form.lam, np.abs(form.left).max(axis=1), np.abs(form.right).max(axis=0),
-            *modal_sum.operands(form.lam, form.left, form.right, form.d, form.e))
 
 
 def _modal_key(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple[np.ndarray, ...]:
@@ -368,28 +409,81 @@ def _modal_key(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tup
 
 
 def _modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, np.ndarray]:
-    """Largest |H_modal − H_direct| at a few frequencies, relative to each pair's peak |H_modal|, and
-    the pairs below resolution.
+    """Largest |H_modal − H_direct| at a few frequencies, relative to each pair's peak, and the pairs
+    below resolution.
 
-    ``h_modal`` is (p, m, nf); ``scale`` is ``(λ, max_k |L_ik|, max_k |R_kj|)``. A pair is below
-    resolution when its modal sum over all frequencies and its direct solves at the check frequencies
-    both stay under ``MODAL_ZERO`` of what its modes could give at the check frequencies if each linked
-    its output to its input, ``max_k |L_ik| max_k |R_kj| max_ω Σ_k 1/|iω − λ_k|``: its input does not
-    reach its output (a symmetric vehicle's vertical output and lateral input) and both methods return
-    rounding noise. Those pairs are left out of the discrepancy.
+    ``h_modal`` is (p, m, nf); ``scale`` is ``(λ, max_k |L_ik|, max_k |R_kj|)``. The peak of a pair is
+    its largest ``|H_modal|`` at the check frequencies and at the two frequencies of the grid on either
+    side of each mode's ``Im λ`` and ``|λ|``, where the response of a mode peaks: never above the peak
+    over the whole grid, so the check is never more lenient than against that one. A modal sum that
+    is not finite there fails it (``H_modal = W G`` is finite wherever ``W`` is and no ``1/g`` is zero,
+    which happens only at an undamped mode's ``|λ|``). A pair is below resolution when its modal sum over all
+    frequencies and its direct solves at the check frequencies both stay under ``MODAL_ZERO`` of what
+    its modes could give at the check frequencies if each linked its output to its input,
+    ``max_k |L_ik| max_k |R_kj| max_ω Σ_k 1/|iω − λ_k|``: its input does not reach its output (a
+    symmetric vehicle's vertical output and lateral input) and both methods return rounding noise.
+    Those pairs are left out of the discrepancy.
     """
-    peak = np.abs(h_modal).max(axis=-1)
-    idx = np.unique(np.linspace(0, omega.size - 1, min(_N_CHECK, omega.size)).round().astype(int))
-    h_ref = _direct(system, out, cols, omega[idx]).transpose(1, 2, 0)
+    idx = _check_indices(omega.size)
+    h_ref = _check_solves(system, out, cols, omega[idx])
     lam, lmax, rmax = scale
-    with np.errstate(divide="ignore", invalid="ignore"):
-        reach = np.max(np.sum(1.0 / np.abs(1j * omega[idx, None] - lam), axis=1))
-        limit = MODAL_ZERO * reach * np.outer(lmax, rmax)
+    reach = np.max(np.sum(1.0 / np.abs(1j * omega[idx, None] - lam), axis=1))
+    limit = MODAL_ZERO * reach * np.outer(lmax, rmax)
+    peak = np.abs(h_modal[..., _near_modes(omega, lam, idx)]).max(axis=-1)
     zero = np.isfinite(limit) & (peak <= limit) & (np.abs(h_ref).max(axis=-1) <= limit)
+    if zero.any():  # candidates: their peak over the whole grid decides
+        zero[zero] = np.abs(h_modal[zero]).max(axis=-1) <= limit[zero]
     diff = np.where(zero, 0.0, np.abs(h_modal[..., idx] - h_ref).max(axis=-1))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rel = np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0))
-    return float(np.nan_to_num(rel, nan=np.inf).max()), zero
+    rel = float(np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0)).max())
+    if math.isnan(rel) or not np.isfinite(peak).all():
+        return math.inf, zero
+    return rel, zero
+
+
+@functools.lru_cache(maxsize=16)
+def _check_indices(nf: int) -> np.ndarray:
+    """The check frequencies' indices: ``_N_CHECK`` evenly spaced over the grid, its ends included."""
+    idx = np.unique(np.linspace(0, nf - 1, min(_N_CHECK, nf)).round().astype(int))
+    idx.flags.writeable = False
+    return idx
+
+
+def _near_modes(omega: np.ndarray, lam: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``idx`` and the indices of the grid frequencies on either side of each mode's ``Im λ`` and
+    ``|λ|`` (a grid in any order). Where ``1/g`` of an undamped mode is zero on the grid, this is
+    where."""
+    target = np.concatenate([lam.imag, np.abs(lam)])
+    order = None
+    if omega.size > 1 and not (omega[1:] >= omega[:-1]).all():
+        order = np.argsort(omega)
+        omega = omega[order]
+    i = np.searchsorted(omega, target)
+    near = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, omega.size - 1)])
+    return np.concatenate([idx, near if order is None else order[near]])
+
+
+def _check_solves(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.ndarray) -> np.ndarray:
+    """H (p, m, k) at a few frequencies by dense solves of ``Z(ω) x = B0 + iω B1`` (no hysteretic
+    terms: those systems never reach the modal check)."""
+    b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
+    if cols != list(range(b0.shape[1])):
+        b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
+    w = omega[:, None, None]
+    z = np.empty((omega.size, system.n, system.n), complex)
+    np.multiply(-(w * w), system.m, out=z.real)
+    z.real += system.k
+    np.multiply(w, system.c, out=z.imag)
+    rhs = np.empty((omega.size, *b0.shape), complex)
+    rhs.real[:] = b0
+    np.multiply(w, b1, out=rhs.imag)
+    s = np.empty((omega.size, *out.sd.shape), complex)  # Sd + iω Sv − ω² Sa
+    np.multiply(-(w * w), out.sa, out=s.real)
+    s.real += out.sd
+    np.multiply(w, out.sv, out=s.imag)
+    h = s @ np.linalg.solve(z, rhs)
+    h.real += td
+    h.imag += w * tv
+    return h.transpose(1, 2, 0)
 
 
 def frf_array(
@@ -423,7 +517,7 @@ def frf_array(
 
 def _frequencies(freq) -> np.ndarray:
     f = np.asarray(freq, dtype=float)
-    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f < 0):
+    if f.ndim != 1 or f.size == 0 or not np.isfinite(f).all() or (f < 0).any():
         raise AnalysisError(f"freq: expected a non-empty 1-D array of finite frequencies >= 0 Hz, got shape {f.shape}")
     return f
 
@@ -448,9 +542,9 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
             attrs["fallback"] = (f"eigenvector condition number {condition:.3g} > {MODAL_MAX_CONDITION:.0e}; "
                                  "used direct solves")
         else:
-            with np.errstate(divide="ignore", invalid="ignore"):
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 h_modal = modal_sum.evaluate(ops, omega)
-            err, zero = _modal_discrepancy(system, outputs, cols, omega, h_modal, scale)
+                err, zero = _modal_discrepancy(system, outputs, cols, omega, h_modal, scale)
             attrs["modal_check_discrepancy"] = err
             if err <= MODAL_RTOL:
                 h = h_modal

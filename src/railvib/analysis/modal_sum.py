@@ -18,6 +18,11 @@ one **real** matrix product on the interleaved real and imaginary parts of ``G``
 arithmetic of the complex product over all poles, and the result comes out in the ``(output, input,
 frequency)`` layout the callers return.
 
+The denominators ``1/g`` of a block of frequencies come from one small real matrix product of their
+coefficients with ``[1; iω; −ω²]``, written straight into ``G``'s rows (numpy's scattered writes into
+the real and imaginary parts of a complex array cost twice as much); then one complex reciprocal and
+one product by ``iω`` per pole and frequency.
+
 The frequencies are taken in blocks whose ``G`` stays in the L2 cache: fresh pages of large
 temporaries (page faults and the zeroing behind them) cost more than the arithmetic at these sizes.
 """
@@ -26,9 +31,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["evaluate", "modal_sum", "operands"]
+__all__ = ["evaluate", "modal_sum", "operands", "weights"]
 
-_BLOCK_BYTES = 512 * 2**10  # G per block of frequencies: about the L2 cache (the fastest of 128 KB - 1 MB)
+_BLOCK_BYTES = 400 * 2**10  # G's and H's block of frequencies together: within the L2 cache
 
 
 def modal_sum(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray,
@@ -61,50 +66,81 @@ def modal_sum(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarra
 
 
 def operands(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray) -> tuple:
-    """The frequency-independent part of :func:`modal_sum` (arguments as there): ``W`` (p·m × K), the
-    poles' ``|λ|²`` and ``−2 Re λ``, and the shape ``(p, m)``; :func:`evaluate` takes it."""
-    p, nm = d.shape
+    """The frequency-independent part of :func:`modal_sum` (arguments as there), which :func:`evaluate`
+    takes: :func:`weights` of the poles with ``Im λ ≥ 0`` after checking that the others are their
+    conjugates."""
     upper = lam.imag > 0
-    real = lam.imag == 0
     if np.count_nonzero(upper) != np.count_nonzero(lam.imag < 0) or not np.array_equal(
             np.sort_complex(lam[upper]), np.sort_complex(np.conj(lam[lam.imag < 0]))):
         raise ValueError("modal_sum: the eigenvalues are not in conjugate pairs (expected a real state matrix)")
-    keep = upper | real
-    lk = lam[keep]
+    keep = upper | (lam.imag == 0)
+    return weights(lam[keep], left[:, keep], right[keep], d, e)
+
+
+def weights(lk: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray) -> tuple:
+    """:func:`evaluate`'s operands from the poles with ``Im λ ≥ 0`` only (each pair's upper pole and
+    the real poles, ``lk``, K) and their factors ``L`` (p × K) and ``R`` (K × m): ``W`` (p·m × 2K + 1
+    or 2K + 2 with ``E``), the coefficients of the poles' denominators (:func:`_denominators`) and the
+    shape ``(p, m)``."""
+    p, nm = d.shape
     nk = lk.size
-    half = np.where(real[keep], 1.0, 2.0)  # a pair counts both of its poles
-    res = (left[:, keep].T[:, :, None] * right[keep][:, None, :]).reshape(nk, p * nm)
-    has_e = bool(np.any(e))
+    half = 2.0 - (lk.imag == 0)  # a pair counts both of its poles
+    res = (left.T[:, :, None] * right[:, None, :]).reshape(nk, p * nm)
+    has_e = bool(e.any())
     w = np.empty((p * nm, 2 * nk + 1 + has_e))
     np.multiply((res * np.conj(lk)[:, None]).real.T, -half, out=w[:, :nk])
     np.multiply(res.real.T, half, out=w[:, nk:2 * nk])
     w[:, 2 * nk] = d.ravel()
     if has_e:
         w[:, 2 * nk + 1] = e.ravel()
-    return w, lk.real**2 + lk.imag**2, -2.0 * lk.real, np.array([p, nm])
+    return w, _denominators(lk), (p, nm)
+
+
+def _denominators(lk: np.ndarray) -> np.ndarray:
+    """Coefficients (K × 3) of ``1/g = |λ|² − ω² − 2iω Re λ`` in the interleaved real and imaginary
+    parts of ``[1; iω; −ω²]`` (:func:`_powers`). Each part has at most two non-zero terms, so the
+    product rounds as their direct evaluation."""
+    den = np.empty((lk.size, 3))
+    re, im = lk.real, lk.imag
+    np.add(re * re, im * im, out=den[:, 0])
+    np.multiply(re, -2.0, out=den[:, 1])
+    den[:, 2] = 1.0
+    return den
+
+
+def _powers(omega: np.ndarray) -> np.ndarray:
+    """``[1; iω; −ω²]`` (3 × 2nf), real and imaginary parts interleaved as a complex array's real view."""
+    pw = np.zeros((3, omega.size, 2))
+    pw[0, :, 0] = 1.0
+    pw[1, :, 1] = omega
+    np.multiply(omega, -omega, out=pw[2, :, 0])
+    return pw.reshape(3, 2 * omega.size)
 
 
 def evaluate(ops: tuple, omega: np.ndarray) -> np.ndarray:
-    """``H`` (p, m, nf) at ``omega`` from :func:`operands`: ``W G`` in blocks of frequencies."""
-    w, mag2, minus_2sigma, (p, nm) = ops
-    nk, kk = mag2.size, w.shape[1]
-    has_e = kk == 2 * nk + 2
-    h = np.empty((p * nm, omega.size), complex)
+    """``H`` (p, m, nf) at ``omega`` from :func:`operands`: ``W G`` in blocks of frequencies.
+
+    In each block, one small real product gives ``1/g`` (complex, in place in ``G``), one reciprocal
+    ``g`` and one product ``iω g``.
+    """
+    w, den, (p, nm) = ops
+    nk, kk, nf = den.shape[0], w.shape[1], omega.size
+    h = np.empty((p * nm, nf), complex)
     hv = h.view(float)
-    step = max(1, min(omega.size, _BLOCK_BYTES // (16 * kk)))
-    g = np.empty((kk, step), complex)
+    step = max(1, min(nf, max(64, _BLOCK_BYTES // (16 * (kk + p * nm)))))
+    g = np.zeros((kk, step), complex)
+    gv = g.view(float)
     g[2 * nk] = 1.0
-    for start in range(0, omega.size, step):
-        stop = min(omega.size, start + step)
-        om = omega[start:stop]
-        gb = g[:, :stop - start]
-        pole = gb[:nk]
-        np.subtract.outer(mag2, om * om, out=pole.real)  # |λ|² − ω²
-        np.multiply.outer(minus_2sigma, om, out=pole.imag)  # −2ω Re λ
+    powers = _powers(omega)
+    iw = 1j * omega
+    for start in range(0, nf, step):
+        stop = min(nf, start + step)
+        n = stop - start
+        pole = g[:nk, :n]
+        np.matmul(den, powers[:, 2 * start:2 * stop], out=gv[:nk, :2 * n])  # 1/g
         np.reciprocal(pole, out=pole)
-        iw = 1j * om
-        np.multiply(pole, iw, out=gb[nk:2 * nk])
-        if has_e:
-            gb[2 * nk + 1] = iw
-        np.matmul(w, gb.view(float), out=hv[:, 2 * start:2 * stop])
-    return h.reshape(p, nm, omega.size)
+        np.multiply(pole, iw[start:stop], out=g[nk:2 * nk, :n])
+        if kk == 2 * nk + 2:
+            g[2 * nk + 1, :n] = iw[start:stop]
+        np.matmul(w, gv[:, :2 * n], out=hv[:, 2 * start:2 * stop])
+    return h.reshape(p, nm, nf)
