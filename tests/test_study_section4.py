@@ -226,3 +226,29 @@ print("ok")
 """
     out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_work_aside_gives_the_callers_values_and_falls_back_to_the_caller():
+    import os
+
+    from railvib.studies.aside import Aside
+
+    side = Aside(lambda: os.getpid(), lambda: np.arange(4.0) ** 2)
+    pids = side.result(0)
+    np.testing.assert_array_equal(side.result(1), [0.0, 1.0, 4.0, 9.0])
+    assert (pids != os.getpid()) == side.forked  # computed in the forked process where there is one
+    assert side.result(0) == pids  # asked again: the same answer, not recomputed
+
+    parent = os.getpid()
+
+    def fails_in_the_child():
+        if os.getpid() != parent:
+            raise RuntimeError("only in the child")
+        return "computed by the caller"
+
+    side = Aside(fails_in_the_child, lambda: 2)
+    assert side.result(1) == 2 and side.result(0) == "computed by the caller"
+    side = Aside(lambda: 1 / 0)
+    with pytest.raises(ZeroDivisionError):  # an error of the work itself is the caller's error
+        side.result(0)
+    side.close()

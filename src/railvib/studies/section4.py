@@ -29,13 +29,16 @@ from railvib.analysis.modes import modal_analysis
 from railvib.analysis.static import static_deflections
 from railvib.analysis.time_response import check_time_step, time_response
 from railvib.errors import SpecError
+from railvib.models.carbody_shell3d import reduced_shell, shell_mesh
 from railvib.models.unit_layout import rigid_base_model
 from railvib.progress import stage
 from railvib.spec import load_vehicle, with_values
+from railvib.studies.aside import Aside
 from railvib.studies.common import Finding, StudyResult, welch_psd
 from railvib.studies.section4_model import (
     REDUCTIONS,
     floor_output,
+    original_modes,
     section4_system,
     table2,
     unit_layout,
@@ -115,20 +118,34 @@ def _run(preset, element_size, stations, n_modes, method, stiffnesses, time_stif
     unit = spec.equipment[0].name
     key = f"equipment.{unit}.mount_stiffness"
     other_method = next(m for m in REDUCTIONS if m != c3.shell_reduction)
-    stage(f"FE carbody, {c3.shell_reduction}{f' and {other_method}' if compare_methods else ''} (Table 2)")
-    other = None
-    if compare_methods and other_method == "craig-bampton":
-        # Craig-Bampton first: the Guyan reduction of the same interface then reuses its condensation
-        other = table2(with_values(spec, {"carbody3d.shell_reduction": other_method}))
-    shell = table2(spec)
-    if compare_methods and other is None:
-        other = table2(with_values(spec, {"carbody3d.shell_reduction": other_method}))
     floor = floor_output(spec)
     targets = _targets(unit, floor)
     speed = spec.design_speed / 3.6
     u = spec.equipment[0].unbalance or 0.02
     w_u = 2 * np.pi * UNBALANCE_HZ
     ks = [float(k) for k in stiffnesses]
+    shell_mesh(spec)  # meshed before the fork, for both processes
+    # on the second core meanwhile: the full shell's modes (Table 2) and the beam-carbody vehicles
+    side = Aside(lambda: original_modes(spec),
+                 (lambda: _cross_check(spec, key, ks, floor, u, w_u)) if cross_check else (lambda: None))
+    try:
+        return _sweep(spec, c3, lay, unit, key, other_method, floor, targets, speed, u, w_u, ks, time_stiffnesses,
+                      duration, dt, seed, compare_methods, side)
+    finally:
+        side.close()
+
+
+def _sweep(spec, c3, lay, unit, key, other_method, floor, targets, speed, u, w_u, ks, time_stiffnesses, duration,
+           dt, seed, compare_methods, side) -> StudyResult:
+    stage(f"FE carbody, {c3.shell_reduction}{f' and {other_method}' if compare_methods else ''} (Table 2)")
+    other_spec = with_values(spec, {"carbody3d.shell_reduction": other_method}) if compare_methods else None
+    if other_spec is not None and other_method == "craig-bampton":
+        # Craig-Bampton first: the Guyan reduction of the same interface then reuses its condensation
+        reduced_shell(other_spec)
+    reduced_shell(spec)
+    original = side.result(0)
+    other = None if other_spec is None else table2(other_spec, original=original)
+    shell = table2(spec, original=original)
     nk = len(ks)
     amp = {f"{q}_{d}": np.zeros(nk) for q in PLACES for d in "xyz"}
     force = {f"{g}_{d}": np.zeros(nk) for g in ("stage1", "mounts") for d in "yz"}
@@ -139,7 +156,6 @@ def _run(preset, element_size, stations, n_modes, method, stiffnesses, time_stif
     tk = [float(k) for k in time_stiffnesses]
     hist = np.zeros((len(tk), t.size, 2))
     carbody_modes = None
-    cross = _CrossCheck(floor) if cross_check else None
     for i, k in enumerate(ks):
         stage(f"k1 {k / 1e3:g} kN/m" + (", time run" if k in tk else ""))
         spec_k = with_values(spec, {key: k})
@@ -164,8 +180,6 @@ def _run(preset, element_size, stations, n_modes, method, stiffnesses, time_stif
             amp[q][i] = resp[j]
         for j, g in enumerate(list(force)):
             force[g][i] = resp[len(amp) + j]
-        if cross is not None:
-            cross.add(spec_k, u, w_u)
         if k in tk:
             check_time_step(system, dt, max_frequency=0.1 / dt)
             w = _track_inputs(wheelset_x(spec), t, speed, seed)
@@ -176,7 +190,7 @@ def _run(preset, element_size, stations, n_modes, method, stiffnesses, time_stif
                               np.column_stack([w[n_] for n_ in ins]), inputs=ins)["y"].values
             hist[tk.index(k)] = y
     data = _datasets(ks, tk, t, hist, amp, force, freq_vehicle, freq_rigid, deflection, shell, carbody_modes, dt,
-                     None if cross is None else cross.values,
+                     side.result(1),
                      {"unbalance_kgm": u, "speed_kmh": spec.design_speed, "track": TRACK, "method": c3.shell_reduction,
                       "element_size": c3.shell_element_size, "fe_dofs": shell.n_dof,
                       "interface_nodes": shell.n_interface, "rotations": int(c3.shell_rotations)},
@@ -198,25 +212,23 @@ def _run(preset, element_size, stations, n_modes, method, stiffnesses, time_stif
                        data, findings(data), figures=_figures(data), notes=notes)
 
 
-class _CrossCheck:
-    """The same vehicle and unit with the preset's analytic 3D beam carbody instead of the shell."""
-
-    def __init__(self, floor: str) -> None:
-        self.floor = floor
-        self.values: dict[str, list[float]] = {}
-
-    def add(self, spec_k, u: float, w_u: float) -> None:
-        unit = spec_k.equipment[0].name
-        system = section4_system(with_values(spec_k, {"carbody3d.flexibility": "beam"}))
+def _cross_check(spec, key: str, ks, floor: str, u: float, w_u: float) -> dict[str, list[float]]:
+    """The same vehicle and unit with the preset's analytic 3D beam carbody instead of the shell, per k1:
+    the unit's bounce and lateral frequencies and the 25 Hz accelerations of unit and floor."""
+    unit = spec.equipment[0].name
+    names = {"unit_y": f"acceleration.y:{unit}", "unit_z": f"acceleration.z:{unit}",
+             "floor_y": f"acceleration.y:{floor}", "floor_z": f"acceleration.z:{floor}"}
+    values: dict[str, list[float]] = {}
+    for k in ks:
+        system = section4_system(with_values(spec, {key: k, "carbody3d.flexibility": "beam"}))
         for m, f in _unit_frequencies(modal_analysis(system), unit).items():
             if m in ("bounce", "lateral"):
-                self.values.setdefault(f"frequency_{m}", []).append(f)
-        names = {"unit_y": f"acceleration.y:{unit}", "unit_z": f"acceleration.z:{unit}",
-                 "floor_y": f"acceleration.y:{self.floor}", "floor_z": f"acceleration.z:{self.floor}"}
+                values.setdefault(f"frequency_{m}", []).append(f)
         h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(list(names.values())),
                                [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
-        for key, val in zip(names, np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))):
-            self.values.setdefault(f"acceleration_{key}", []).append(float(val))
+        for name, val in zip(names, np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))):
+            values.setdefault(f"acceleration_{name}", []).append(float(val))
+    return values
 
 
 def _datasets(ks, tk, t, hist, amp, force, fv, fr, deflection, shell, carbody_modes, dt, cross, attrs, other=None):

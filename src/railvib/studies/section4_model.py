@@ -62,15 +62,25 @@ class ShellSummary:
     method: str
 
 
-def table2(spec, n_modes: int | None = None) -> ShellSummary:
-    """Table 2 for the spec's shell carbody: the full model's free–free modes against the reduced model's."""
+def table2(spec, n_modes: int | None = None, original=None) -> ShellSummary:
+    """Table 2 for the spec's shell carbody: the full model's free–free modes against the reduced model's.
+
+    ``original``: the full model's modes (:func:`original_modes` of the spec) where already computed.
+    """
     n = spec.carbody3d.shell_modes if n_modes is None else int(n_modes)
     sc = shell_mesh(spec)
     rs = reduced_shell(spec)
-    original = _original_modes(sc, n + 4)
+    if original is None:
+        original = _original_modes(sc, n + 4)
     red = reduced_modes(rs.reduced, n + 4)
     return ShellSummary(compare_modes(original, red, n), rs.n_dof, rs.n_interface, sc.total_mass,
                         spec.carbody3d.shell_reduction)
+
+
+def original_modes(spec, n_modes: int | None = None):
+    """The full shell's lowest ``n_modes + 4`` free–free modes at every node, labelled, as Table 2 takes them."""
+    n = spec.carbody3d.shell_modes if n_modes is None else int(n_modes)
+    return _original_modes(shell_mesh(spec), n + 4)
 
 
 @lru_cache(maxsize=1)
