@@ -93,8 +93,8 @@ class BlockTridiagonalCholesky:
         a = sp.csr_matrix(matrix)
         self.shape = a.shape
         self.perm = reverse_cuthill_mckee(a, symmetric_mode=True)
-        self._a = a[self.perm][:, self.perm].tocsr()
-        self.starts = block_starts(self._a)
+        self._matrix = a  # permuted when factored: the ordering alone tells the cost
+        self.starts = block_starts(a, self.perm)
         z = np.diff(self.starts).astype(float)
         self.fill = float(np.sum(z * (z + 1) / 2) + np.sum(z[1:] * z[:-1]))
         self._factor_flops = float(np.sum(z**3) / 3 + np.sum(z[1:] ** 2 * z[:-1]) + np.sum(z[:-1] ** 2 * z[1:]))
@@ -109,7 +109,7 @@ class BlockTridiagonalCholesky:
         import scipy.linalg as sla
         from scipy.linalg.blas import dtrsm
 
-        a, s = self._a, self.starts
+        a, s = self._matrix[self.perm][:, self.perm].tocsr(), self.starts
         c = None
         for k in range(s.size - 1):
             d = a[s[k]:s[k + 1], s[k]:s[k + 1]].toarray()
@@ -120,7 +120,7 @@ class BlockTridiagonalCholesky:
             if k + 2 < s.size:
                 c = dtrsm(1.0, lk, a[s[k + 1]:s[k + 2], s[k]:s[k + 1]].toarray(), side=1, lower=1, trans_a=1)
                 self.sub.append(c)
-        self._a = None
+        self._matrix = None
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """``A⁻¹ rhs`` for one right-hand side (N,) or many (N, k). Columns are taken in the order of their
@@ -162,15 +162,17 @@ class BlockTridiagonalCholesky:
         return out[:, 0] if vector else out
 
 
-def block_starts(a) -> np.ndarray:
-    """Block boundaries (m + 1,) of a symmetric sparse CSR matrix, smallest blocks in which every row couples
-    only to its own block and the block before (see :class:`BlockTridiagonalCholesky`)."""
+def block_starts(a, perm: np.ndarray | None = None) -> np.ndarray:
+    """Block boundaries (m + 1,) of the symmetric sparse CSR matrix ``a`` with its rows and columns in the
+    order ``perm`` (as given when None): the smallest blocks in which every row couples only to its own
+    block and the block before (see :class:`BlockTridiagonalCholesky`)."""
     n = a.shape[0]
-    counts = np.diff(a.indptr)
-    rows = np.repeat(np.arange(n), counts)
-    first = np.full(n, n)
-    np.minimum.at(first, rows, a.indices)
-    first = np.minimum(first, np.arange(n))
+    new = np.arange(n) if perm is None else np.argsort(perm)  # new[i]: position of row i in the order
+    first = np.arange(n)
+    rows = np.flatnonzero(np.diff(a.indptr))
+    if rows.size:  # first[new[i]]: the lowest position a non-zero of row i reaches
+        low = np.minimum.reduceat(new[a.indices], a.indptr[rows])
+        first[new[rows]] = np.minimum(new[rows], low)
     reach = np.full(n, -1)
     np.maximum.at(reach, first, np.arange(n))  # reach[c]: the last row whose first non-zero is column c
     reach = np.maximum.accumulate(reach)
@@ -180,9 +182,9 @@ def block_starts(a) -> np.ndarray:
     return np.array(starts, dtype=int)
 
 
-#: BLAS-3 block solves run about ten times as many flops per second as SuperLU's triangular solves
+#: BLAS-3 block solves run about eight times as many flops per second as SuperLU's triangular solves
 #: (measured on the shell carbodies: 8-11 x on one core).
-BLOCK_SPEEDUP = 10.0
+BLOCK_SPEEDUP = 8.0
 
 
 def solve_many(matrix, rhs: np.ndarray, lu: SPDFactor) -> np.ndarray:
