@@ -162,6 +162,10 @@ def test_netcdf_is_classic_where_it_fits_and_reads_back_whole(tmp_path):
     path = save_result(ds.assign_attrs(names=["a", "b"]), tmp_path / "a.nc")  # text lists: NetCDF4
     assert path.read_bytes()[:4] == b"\x89HDF"
     assert list(load_result(path).attrs["names"]) == ["a", "b"]
+    for named in (ds.assign_attrs(mode="bogies yaw"), ds.assign(f=ds["f"].assign_attrs(shape="log"))):
+        path = save_result(named, tmp_path / "n.nc")  # names scipy's writer keeps for itself: NetCDF4
+        assert path.read_bytes()[:4] == b"\x89HDF"
+        xr.testing.assert_identical(load_result(path), named)
     wide = ds.assign(count=("mode", np.array([2**40, 1])))
     path = save_result(wide, tmp_path / "w.nc")
     assert path.read_bytes()[:4] == b"\x89HDF"

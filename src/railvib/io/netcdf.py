@@ -17,6 +17,7 @@ strings in attributes, dates) is written as NetCDF4 by h5netcdf when installed (
 from __future__ import annotations
 
 import contextlib
+import functools
 import numbers
 import sys
 from pathlib import Path
@@ -97,9 +98,26 @@ def _fits_attr(value) -> bool:
     return False
 
 
+@functools.cache
+def _reserved() -> frozenset[str]:
+    """Names scipy's writer keeps on its file and variable objects: an attribute of one of these names
+    would overwrite them (scipy sets attributes as Python attributes)."""
+    import io
+
+    from scipy.io import netcdf_file
+
+    f = netcdf_file(io.BytesIO(), "w")
+    names = set(dir(f)) | set(dir(f.createVariable("x", "d", ())))
+    f.fp = io.BytesIO()  # nothing to write
+    return frozenset(names)
+
+
 def classic(ds: xr.Dataset) -> xr.Dataset | None:
     """``ds`` (as :func:`encode` gives it) ready for NetCDF3 without loss, or None where it does not fit
     (see the module notes)."""
+    reserved = _reserved()
+    if reserved & {str(k) for k in ds.attrs} or any(reserved & {str(k) for k in v.attrs} for v in ds.variables.values()):
+        return None
     wide = []
     for name, var in ds.variables.items():
         kind, size = var.dtype.kind, var.dtype.itemsize
@@ -146,9 +164,12 @@ def save_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     encoded = encode(ds)
     small = classic(encoded)
     with atomic_path(path) as tmp, _without_distributed():
-        if small is not None:
-            small.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
-        else:
+        try:
+            if small is not None:
+                small.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        except (TypeError, ValueError):  # something the checks above did not foresee: NetCDF4
+            small = None
+        if small is None:
             encoded.to_netcdf(tmp, engine=_engine())
     return path
 
