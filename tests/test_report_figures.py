@@ -313,3 +313,24 @@ def test_a_pool_only_where_it_pays(tmp_path):
         # earlier tests (servers, clusters): the rule is the same either way
         assert len(d._workers) == (1 if cores() > 1 and threading.active_count() == 1 else 0)
         assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
+
+
+def test_work_computed_aside_returns_its_value_or_its_error():
+    import os
+    import threading
+
+    from railvib.errors import SpecError
+    from railvib.report.figures import FigureDrawer, cores
+
+    forks = cores() > 1 and threading.active_count() == 1
+    with FigureDrawer(enabled=False) as d:  # figures or not: the advisor's section runs aside
+        got = d.compute(lambda: (os.getpid(), {"k": np.arange(3.0)}), "a value")
+        bad = d.compute(lambda: (_ for _ in ()).throw(SpecError("key x: bad")), "an error")
+        pid, value = got()
+        assert (pid != os.getpid()) == forks and value["k"].tolist() == [0.0, 1.0, 2.0]
+        with pytest.raises(SpecError, match="key x: bad"):
+            bad()
+        if forks:
+            dead = d.compute(lambda: os._exit(5), "the dying part")
+            with pytest.raises(AnalysisError, match="the dying part: .*exit code 5"):
+                dead()

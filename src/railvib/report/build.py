@@ -65,8 +65,9 @@ def build_sections(spec, skip: Sequence[str] = (), plane: str | None = None, set
     (its ``design_speed`` replaced), the ride on ``settings.track`` against ``settings.speeds``.
 
     ``drawer`` (:class:`railvib.report.figures.FigureDrawer`): gets every section's figures as the section
-    is built, and starts drawing them in a worker before the optional sections are computed; pass the
-    same drawer to :func:`write_report`."""
+    is built, and starts drawing them in a worker beside the numerics; with a drawer the design advisor's
+    section is computed in a process of its own from the start (:meth:`~railvib.report.figures.FigureDrawer.compute`),
+    beside the other sections. Pass the same drawer to :func:`write_report`."""
     known = tuple(dict.fromkeys(OPTIONAL_VERTICAL + OPTIONAL_3D))
     unknown = [s for s in skip if s not in known]
     if unknown:
@@ -84,6 +85,15 @@ def build_sections(spec, skip: Sequence[str] = (), plane: str | None = None, set
 
     optional = [name for name in available_sections(spec, plane) if name not in skip]
     bar = Progress(1 + len(optional), "report", "parts")
+    extras = {"design": {"plane": plane, "max_static_deflection": settings.max_static_deflection},
+              "ride": {"track": settings.track, "speeds": settings.speeds},
+              "vehicle3d": {"track": settings.track, "settings": settings}}
+    # the advisor (the longest part, and independent of the others) runs in a process of its own from
+    # the start, where one can be forked; the figures are then drawn in a worker beside it
+    pending = {}
+    if drawer is not None and "design" in optional:
+        pending["design"] = drawer.compute(lambda: _optional("design").section(spec, **extras["design"]),
+                                           "the design advisor's section")
     # the model's system and modes, computed once: the vehicle's sections and the 3D section share them
     from railvib.analysis.modes import modal_analysis
     from railvib.models.build import system as build_system
@@ -98,14 +108,30 @@ def build_sections(spec, skip: Sequence[str] = (), plane: str | None = None, set
     if drawer is not None:
         for s in sections:
             drawer.add(s.figures)
-        drawer.start()  # these figures are drawn beside the optional sections' numerics
-    extras = {"design": {"plane": plane, "max_static_deflection": settings.max_static_deflection},
-              "ride": {"track": settings.track, "speeds": settings.speeds},
-              "vehicle3d": {"track": settings.track, "settings": settings, "modes": modes}}
+        if not pending:
+            drawer.start()  # these figures are drawn beside the optional sections' numerics
+    extras["vehicle3d"]["modes"] = modes
+    done: dict[str, Section] = {}
+
+    def queue() -> None:  # figures go to the drawer in report order, as their sections are done
+        for name in optional[len(sections) - first:]:
+            if name not in done:
+                return
+            sections.append(done[name])
+            if drawer is not None:
+                drawer.add(done[name].figures)
+
+    first = len(sections)
     for name in optional:
-        sections.append(_optional(name).section(spec, **extras.get(name, {})))
-        if drawer is not None:
-            drawer.add(sections[-1].figures)
+        if name not in pending:
+            done[name] = _optional(name).section(spec, **extras.get(name, {}))
+            queue()
+            bar.update()
+    if pending:
+        drawer.start()  # the figures so far, drawn while the advisor's process ends
+    for name, wait in pending.items():
+        done[name] = wait()
+        queue()
         bar.update()
     bar.close()
     if not sections:

@@ -15,6 +15,10 @@ process (a fork copies their locks; the explorer exports reports from a worker t
 
 A failure in a worker is an :class:`~railvib.errors.AnalysisError` naming the figure, the exception and
 where it was raised (or the worker's exit code where it died); the report then writes nothing.
+
+Work other than figures runs beside the caller too: :meth:`FigureDrawer.aside` (the data files) and
+:meth:`FigureDrawer.compute`, which returns a value (pickled back): the report computes the design
+advisor's section that way from its start, while the parent computes the other sections.
 """
 
 from __future__ import annotations
@@ -220,6 +224,51 @@ class FigureDrawer:
                 raise AnalysisError(f"{what}: {err.read_text(encoding='utf-8')}")
             if proc.exitcode:
                 raise AnalysisError(f"{what}: the process writing it ended with exit code {proc.exitcode}")
+
+        return wait
+
+    def compute(self, work: Callable[[], object], what: str) -> Callable[[], object]:
+        """Run ``work()`` in a forked process beside the caller, figures or not (where a process can be
+        forked: more than one core, no other thread, the ``fork`` start method; else now, in this
+        process). Returns a callable that waits for it and returns its value (pickled back through the
+        private folder), or raises the exception it raised (:class:`AnalysisError` naming ``what`` if the
+        process died)."""
+        if not (cores() > 1 and threading.active_count() == 1 and _fork_context() is not None):
+            value = work()
+            return lambda: value
+        import pickle
+
+        ctx = _fork_context()
+        out = self._workdir() / f"compute-{len(self._procs)}.pickle"
+
+        def run():
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            try:
+                data = pickle.dumps((True, work()), protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception as exc:  # noqa: BLE001 - raised again in the parent
+                try:
+                    data = pickle.dumps((False, exc))
+                except Exception:  # noqa: BLE001 - an exception that does not pickle: its text
+                    data = pickle.dumps((False, AnalysisError(f"{what}: {type(exc).__name__}: {exc}")))
+            part = out.with_suffix(".part")
+            part.write_bytes(data)
+            os.replace(part, out)
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        proc = ctx.Process(target=run, daemon=True)
+        proc.start()
+        self._procs.append(proc)
+
+        def wait():
+            proc.join()
+            if not out.exists():
+                raise AnalysisError(f"{what}: the process computing it ended with exit code {proc.exitcode}")
+            ok, value = pickle.loads(out.read_bytes())
+            if not ok:
+                raise value
+            return value
 
         return wait
 
