@@ -51,13 +51,13 @@ def _page(vehicle: str, path: str, values) -> list[float]:
     with tempfile.TemporaryDirectory() as folder:
         ex = Explorer(vehicle, Path(folder))
         ex.view()
-        ex.worker.wait(600)
+        ex.wait(600)
         row = ex._rows[path]
         times = []
         for v in values:
             t0 = time.perf_counter()
             row.slider.value = np.log10(v)
-            ex.worker.wait(600)
+            ex.wait(600)
             times.append(time.perf_counter() - t0)
         return times
 

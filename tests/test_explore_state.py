@@ -255,10 +255,10 @@ def test_page_keeps_the_last_good_design_and_shows_the_message(tmp_path):
 
     ex = Explorer("emu-trailer", tmp_path)
     ex.view()
-    assert ex.worker.wait(60)
+    assert ex.wait(60)
     row = ex._rows[K]
     row.slider.value = np.log10(1.5e6)  # as a slider drag
-    assert ex.worker.wait(60) and ex.design.changes == {K: 1.5e6} and row.field.value == "1.5e+06"
+    assert ex.wait(60) and ex.design.changes == {K: 1.5e6} and row.field.value == "1.5e+06"
     before = ex.frf_plot.magnitude.source.data["unit"]
     ex._rows["equipment.transformer.mass"].field.value = "-500"
     assert ex.error.object.startswith("railvib: error: equipment") and "must be &gt; 0" in ex.error.object
@@ -266,7 +266,7 @@ def test_page_keeps_the_last_good_design_and_shows_the_message(tmp_path):
     assert ex.frf_plot.magnitude.source.data["unit"] is before
     assert "ready" in ex.status.object
     ex._on_undo(None)
-    assert ex.worker.wait(60) and ex.design.changes == {} and row.field.value == "4e+06" and ex.error.object == ""
+    assert ex.wait(60) and ex.design.changes == {} and row.field.value == "4e+06" and ex.error.object == ""
 
 
 # ---- the command ---------------------------------------------------------------------------------------

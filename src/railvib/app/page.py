@@ -2,9 +2,12 @@
 
 One :class:`Explorer` per browser session. A slider or a typed value changes the :class:`~railvib.app.design.
 Design` on the event loop (a bad value shows the CLI's one-line message and changes nothing); the page says
-"computing" at once and a :class:`~railvib.app.worker.Latest` computes off the loop, first the responses,
-then the checks, each shown as soon as it is ready, so the page never freezes and a drag skips to its
-newest position (checks of a design already left give up between their parts).
+"computing" at once and a :class:`~railvib.app.worker.Latest` computes the responses off the loop; a
+second one computes the checks once the slider rests. Each is shown as soon as it is ready, so the page
+never freezes and a drag skips to its newest position. The checks have their own thread, and a served
+page computes them in a process of its own (:mod:`railvib.app.checker`), so the curves of a new position
+never wait for the checks of the last one, nor for Python's lock while they run (checks of a design
+already left give up between their parts and are not shown).
 
 Each display is one batched document change (``hold``): the figures' sources get their new columns in
 place and only the texts that changed are sent, so an update moves data and a few strings, and nothing
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import html
 import math
+import threading
 from functools import partial
 from pathlib import Path
 
@@ -24,6 +28,7 @@ import panel as pn
 from panel.io import hold
 from panel.io.state import set_curdoc
 
+from railvib.app import checker
 from railvib.app.compute import FRF_FREQ, RUNNING_FREQ, Checks, Responses, checks, responses
 from railvib.app.controls import unit_controls
 from railvib.app.design import load_design, vehicle_choices
@@ -65,12 +70,15 @@ class Explorer:
         self.doc = None
         self._syncing = False
         self._generation = 0
+        self._asked = threading.Condition()  # notified with each new request (the checks wait for rest on it)
         self._shown = 0  # the latest request whose fields and status the page shows
         self._rows: dict[str, KeyRow] = {}
         self._shown_changes: set[str] = set()
         self._pin_cache: dict[tuple[int, str | None], Responses] = {}
         self._plot_kind: tuple | None = None
         self.worker = Latest(self._work, self._done)
+        self.checker = Latest(self._check, self._checked)
+        self._checks_proc: checker.CheckProcess | None = None
         self.exporter = Latest(self._export, self._exported)
         self._build_widgets()
         self._load_controls()
@@ -157,6 +165,9 @@ class Explorer:
                                             pn.Column(self.warnings_view.view, self.ride_view.view)))
         if self.doc is not None:  # served: compute once the browser is connected (figures made before it got lost)
             self.status.object = BUSY + "computing&hellip;"
+            self._checks_proc = checker.start()
+            if self._checks_proc is not None:
+                pn.state.on_session_destroyed(lambda _ctx: self.close())
             pn.state.onload(self.request)
         else:
             self.request()
@@ -252,7 +263,11 @@ class Explorer:
         keys, "computing") goes out with the new curves, in one document change, or after
         :data:`SAY_COMPUTING_S` if they are not there by then: a fast update is one message to the
         browser, and the event loop leaves the worker alone while it computes."""
-        self._generation += 1
+        with self._asked:
+            self._generation += 1
+            self._asked.notify_all()
+        if self._checks_proc is not None:
+            self._checks_proc.newest(self._generation)
         self.worker.submit((self._generation, self.design.spec, self.unit.value, self.track.value,
                             float(self.speed.value), tuple(self.design.pins)))
         if self.doc is None:
@@ -284,8 +299,18 @@ class Explorer:
 
         self.doc.add_next_tick_callback(run)
 
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until the latest request's responses and checks have run (and been shown when served
+        nowhere); False on timeout."""
+        return self.worker.wait(timeout) and self.checker.wait(timeout) and self.worker.wait(timeout)
+
+    def _rested(self, generation: int, seconds: float) -> bool:
+        """From the checks' thread: True when no request newer than ``generation`` came within ``seconds``."""
+        with self._asked:
+            return not self._asked.wait_for(lambda: self._generation != generation, timeout=seconds)
+
     def _work(self, req):
-        _, spec, unit, track, speed, pins = req
+        _, spec, unit, _, _, pins = req
         resp = responses(spec, unit)
         pinned = []
         for pin in pins:
@@ -295,15 +320,27 @@ class Explorer:
             pinned.append((pin.label, self._pin_cache[key]))
         key = (resp.source, tuple(id(p) for p in pins))  # the pins' curves are sent when this changes only
         self._later(partial(self._show_responses, req[0], spec, resp, pinned, key))
-        # the checks start once the slider rests (a drag goes on: those of its newest position follow), and
-        # give up between their parts when a newer design waits; the worker is free for the next curves
-        if not self.worker.quiet(CHECKS_AFTER_S if self.doc is not None else 0.0):
-            return resp, None
-        return resp, checks(spec, resp.modes, track, speed, resp.source, stop=lambda: self.worker.superseded)
+        return resp
 
-    def _done(self, req, result: tuple[Responses, Checks | None] | None, error: BaseException | None) -> None:
-        resp, chk = result if result is not None else (None, None)
-        self._later(partial(self._show_checks, req[0], resp, chk, error))
+    def _done(self, req, resp: Responses | None, error: BaseException | None) -> None:
+        if error is not None:
+            self._later(partial(self._show_checks, req[0], None, None, error))
+        else:
+            self.checker.submit((req, resp))
+
+    def _check(self, job) -> Checks | None:
+        # the checks start once the slider rests (a drag goes on: those of its newest position follow), and
+        # give up between their parts when a newer design was asked for
+        (generation, spec, _, track, speed, _), resp = job
+        if not self._rested(generation, CHECKS_AFTER_S if self.doc is not None else 0.0):
+            return None
+        if self._checks_proc is not None:
+            return self._checks_proc.run(generation, spec, track, speed, resp.source)
+        return checks(spec, resp.modes, track, speed, resp.source, stop=lambda: self._generation != generation)
+
+    def _checked(self, job, result: Checks | None, error: BaseException | None) -> None:
+        req, resp = job
+        self._later(partial(self._show_checks, req[0], resp, result, error))
 
     # ---- display (event loop) -----------------------------------------------------------------------
     def _plots_for(self, spec, resp: Responses) -> None:
@@ -361,7 +398,7 @@ class Explorer:
             self._show_error(error)
             self.status.object = BUSY + "computing&hellip;" if busy else "stopped: see the message"
             return
-        if result is None:  # given up for a newer design
+        if result is None or busy:  # given up or overtaken: the newer design's checks follow
             return
         warn = "".join(f"<li>{html.escape(w)}</li>" for w in result.warnings)
         self.warnings_view.object = ("<b>Warnings of the report</b>" +
@@ -375,6 +412,12 @@ class Explorer:
         took = resp.seconds + result.seconds
         self.status.object = (BUSY + "computing&hellip;" if busy else
                               f"ready: {took * 1e3:.0f} ms (responses {resp.seconds * 1e3:.0f} ms)")
+
+    def close(self) -> None:
+        """End the page's checks process (its session has gone)."""
+        proc, self._checks_proc = self._checks_proc, None
+        if proc is not None:
+            proc.close()
 
     # ---- exports ------------------------------------------------------------------------------------
     def _export(self, req):
