@@ -61,11 +61,14 @@ def timed(self, *a, **k):
 common.StudyResult.write = timed
 from railvib.cli.main import main
 main(sys.argv[1:])
-wait = 0.0
-for s in asides:
-    for k in sorted(s.asked_cpu):
-        if k in s.answer_cpu:
-            wait += max(0.0, s.fork_cpu + s.answer_cpu[k] - (s.asked_cpu[k] + wait))
+# quiet wall clock = parent CPU + the waits before; an answer is ready at its fork's wall time + its CPU
+asks = sorted(((s.asked_cpu[k], s, k) for s in asides for k in s.asked_cpu if k in s.answer_cpu), key=lambda a: a[0])
+wait, waits = 0.0, []
+for asked, s, k in asks:
+    at_fork = sum(w for a, w in waits if a < s.fork_cpu)
+    w = max(0.0, s.fork_cpu + at_fork + s.answer_cpu[k] - (asked + wait))
+    waits.append((asked, w))
+    wait += w
 marks["wait"] = wait
 marks["total_cpu"] = time.process_time()
 print(json.dumps(marks), file=sys.stderr)

@@ -21,6 +21,8 @@ frame's stays 500 kN/m, both with the ratio 1.45.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import xarray as xr
 
@@ -155,40 +157,32 @@ def _sweep(spec, c3, lay, unit, key, other_method, floor, targets, speed, u, w_u
     t = np.arange(0.0, duration, dt)
     tk = [float(k) for k in time_stiffnesses]
     hist = np.zeros((len(tk), t.size, 2))
+
+    def point(k: float) -> dict:
+        return _point(with_values(spec, {key: k}), unit, targets, floor, u, w_u, t, speed, seed, dt, k in tk)
+
+    # the last stiffnesses on the second core (the shell is reduced: the fork inherits it); one more here,
+    # since the forked process pays the first vehicle's set-up again
+    half = (nk + 2) // 2
+    rest = Aside(*(partial(point, k) for k in ks[half:]))
     carbody_modes = None
-    for i, k in enumerate(ks):
-        stage(f"k1 {k / 1e3:g} kN/m" + (", time run" if k in tk else ""))
-        spec_k = with_values(spec, {key: k})
-        system = section4_system(spec_k)
-        modes = modal_analysis(system)
-        if carbody_modes is None:
-            carbody_modes = [(float(f), lab) for f, lab in zip(modes.frequency_hz, modes.labels)
-                             if lab.startswith("carbody ") and "1st" in lab]
-        for m, f in _unit_frequencies(modes, unit).items():
-            freq_vehicle[m][i] = f
-        ground = rigid_base_model(spec_k.equipment[0], spec.carbody.length, None, c3.floor_height)
-        for m, f in _unit_frequencies(modal_analysis(ground.assemble()), unit).items():
-            freq_rigid[m][i] = f
-        defl = static_deflections(ground)
-        deflection[i] = [max(d.deflection for d in defl if d.group == g) for g in (f"{unit}.stage1", f"{unit}.mounts")]
-        names = [f"acceleration.{d}:{targets[q]}" for q in PLACES for d in "xyz"]
-        names += [f"force.{d}:{unit}.{g}" for g in ("stage1", "mounts") for d in "yz"]
-        h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(names),
-                               [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
-        resp = np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))
-        for j, q in enumerate(list(amp)):
-            amp[q][i] = resp[j]
-        for j, g in enumerate(list(force)):
-            force[g][i] = resp[len(amp) + j]
-        if k in tk:
-            check_time_step(system, dt, max_frequency=0.1 / dt)
-            w = _track_inputs(wheelset_x(spec), t, speed, seed)
-            w[f"force.x:{unit}"] = u * w_u**2 * np.cos(w_u * t)
-            w[f"force.y:{unit}"] = u * w_u**2 * np.sin(w_u * t)
-            ins = list(w)
-            y = time_response(system, system.output_set([f"acceleration.z:{floor}", f"acceleration.y:{floor}"]), t,
-                              np.column_stack([w[n_] for n_ in ins]), inputs=ins)["y"].values
-            hist[tk.index(k)] = y
+    try:
+        for i, k in enumerate(ks):
+            stage(f"k1 {k / 1e3:g} kN/m" + (", time run" if k in tk else ""))
+            r = point(k) if i < half else rest.result(i - half)
+            if carbody_modes is None:
+                carbody_modes = r["carbody_modes"]
+            for m in MOTIONS:
+                freq_vehicle[m][i], freq_rigid[m][i] = r["vehicle"][m], r["rigid"][m]
+            deflection[i] = r["deflection"]
+            for j, q in enumerate(list(amp)):
+                amp[q][i] = r["response"][j]
+            for j, g in enumerate(list(force)):
+                force[g][i] = r["response"][len(amp) + j]
+            if r["history"] is not None:
+                hist[tk.index(k)] = r["history"]
+    finally:
+        rest.close()
     data = _datasets(ks, tk, t, hist, amp, force, freq_vehicle, freq_rigid, deflection, shell, carbody_modes, dt,
                      side.result(1),
                      {"unbalance_kgm": u, "speed_kmh": spec.design_speed, "track": TRACK, "method": c3.shell_reduction,
@@ -210,6 +204,36 @@ def _sweep(spec, c3, lay, unit, key, other_method, floor, targets, speed, u, w_u
     )
     return StudyResult("section4", "two-stage unit under an FE carbody in 3D at 250 km/h (paper Fig. 13-16, Table 2)",
                        data, findings(data), figures=_figures(data), notes=notes)
+
+
+def _point(spec_k, unit: str, targets: dict[str, str], floor: str, u: float, w_u: float, t: np.ndarray, speed: float,
+           seed: int, dt: float, time_run: bool) -> dict:
+    """One k1 of the sweep (``spec_k`` has it): the vehicle's modes and 25 Hz response, the unit on a rigid
+    base, and with ``time_run`` the floor accelerations on the track."""
+    system = section4_system(spec_k)
+    modes = modal_analysis(system)
+    out = {"carbody_modes": [(float(f), lab) for f, lab in zip(modes.frequency_hz, modes.labels)
+                             if lab.startswith("carbody ") and "1st" in lab],
+           "vehicle": _unit_frequencies(modes, unit)}
+    ground = rigid_base_model(spec_k.equipment[0], spec_k.carbody.length, None, spec_k.carbody3d.floor_height)
+    out["rigid"] = _unit_frequencies(modal_analysis(ground.assemble()), unit)
+    defl = static_deflections(ground)
+    out["deflection"] = [max(d.deflection for d in defl if d.group == g) for g in (f"{unit}.stage1", f"{unit}.mounts")]
+    names = [f"acceleration.{d}:{targets[q]}" for q in PLACES for d in "xyz"]
+    names += [f"force.{d}:{unit}.{g}" for g in ("stage1", "mounts") for d in "yz"]
+    h = frequency_response(system, [f"force.x:{unit}", f"force.y:{unit}"], system.output_set(names),
+                           [UNBALANCE_HZ], method="direct")["H"].values[:, :, 0]
+    out["response"] = np.abs(u * w_u**2 * (h[:, 0] - 1j * h[:, 1]))
+    out["history"] = None
+    if time_run:
+        check_time_step(system, dt, max_frequency=0.1 / dt)
+        w = _track_inputs(wheelset_x(spec_k), t, speed, seed)
+        w[f"force.x:{unit}"] = u * w_u**2 * np.cos(w_u * t)
+        w[f"force.y:{unit}"] = u * w_u**2 * np.sin(w_u * t)
+        ins = list(w)
+        out["history"] = time_response(system, system.output_set([f"acceleration.z:{floor}", f"acceleration.y:{floor}"]),
+                                       t, np.column_stack([w[n_] for n_ in ins]), inputs=ins)["y"].values
+    return out
 
 
 def _cross_check(spec, key: str, ks, floor: str, u: float, w_u: float) -> dict[str, list[float]]:
