@@ -20,6 +20,9 @@ from railvib.io.netcdf import save_dataset
 from railvib.io.outdir import inside, staged_directory
 from railvib.io.results import save_result, split_tables
 from railvib.report.section import Section
+from railvib.studies import _lazy_dask
+
+_lazy_dask.install()  # the report's Datasets hold numpy arrays: xarray need not import dask to see it
 
 OPTIONAL_VERTICAL = ("ride", "design")
 """Optional section modules for vertical vehicles, in report order."""
@@ -128,6 +131,7 @@ def build_sections(spec, skip: Sequence[str] = (), plane: str | None = None, set
             queue()
             bar.update()
     if pending:
+        drawer.preload()  # matplotlib once, for the worker and for the advisor's figures drawn here
         drawer.start()  # the figures so far, drawn while the advisor's process ends
     for name, wait in pending.items():
         done[name] = wait()

@@ -107,6 +107,20 @@ class FigureDrawer:
             self._folder = Path(tempfile.mkdtemp(prefix="railvib-figures-"))
         return self._folder
 
+    def preload(self) -> None:
+        """Import matplotlib and load its font here, before a worker is forked (where figures are drawn
+        in workers at all): every process forked after it, and this one, then draws without importing it
+        again (about 0.5 s each)."""
+        if not self._can_fork():
+            return
+        import io
+
+        from railvib.plotting.modes import figure
+
+        fig = figure(figsize=(1, 1))
+        fig.add_subplot().set_title("preload")
+        fig.savefig(io.BytesIO(), dpi=10, format="png")
+
     # -- workers -----------------------------------------------------------------------------------
     def _can_fork(self) -> bool:
         return self._parallel and threading.active_count() == 1 and _fork_context() is not None
