@@ -12,6 +12,12 @@ Prints, best of ``--repeat``:
 * the figures: drawn one after the other in this process against the report's way (workers forked beside
   the numerics, :mod:`railvib.report.figures`), and each figure's own time.
 The load average before and after is printed: a run with a load above 0.5 is not a quiet measurement.
+
+``--timeline N [--before SRC]``: ``railvib report`` N times in fresh processes (alternating with the
+railvib in SRC, a ``src`` folder, where given), each process's CPU time (the parent, the advisor's
+process, the figure workers, the data files), and the quiet-machine estimate: the run replayed on two
+cores from those CPU times, the parent's forks and waits in their order, runnable processes sharing the
+cores evenly (:func:`replay`). On a shared machine CPU times are inflated too, so the estimate is high.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import argparse
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -84,11 +91,119 @@ def figures(name: str, repeat: int) -> tuple[dict[str, float], float, float, flo
     return each, serial, pool, write
 
 
+_TRACE = r"""
+import json, os, sys, time
+import multiprocessing.process as mpp
+log, out = sys.argv[1], sys.argv[2]
+t0 = time.perf_counter()
+def note(**kw):
+    with open(log, "a") as fh:
+        fh.write(json.dumps(kw) + "\n")
+start, join, run = mpp.BaseProcess.start, mpp.BaseProcess.join, mpp.BaseProcess.run
+def traced_start(self):
+    note(ev="fork", name=self.name, cpu=time.process_time(), wall=time.perf_counter() - t0)
+    return start(self)
+def traced_join(self, timeout=None):
+    r = join(self, timeout)
+    note(ev="join", name=self.name, cpu=time.process_time(), wall=time.perf_counter() - t0)
+    return r
+def traced_run(self):
+    try:
+        return run(self)
+    finally:
+        t = os.times()
+        target = getattr(self, "_target", None)
+        note(ev="child", name=self.name, cpu=t.user + t.system, wall=time.perf_counter() - t0,
+             what=getattr(target, "__qualname__", "?"))
+mpp.BaseProcess.start, mpp.BaseProcess.join, mpp.BaseProcess.run = traced_start, traced_join, traced_run
+from railvib.cli.main import main
+code = main(["report", "-o", out, "--quiet"] + sys.argv[3:])
+note(ev="end", cpu=time.process_time(), wall=time.perf_counter() - t0)
+sys.exit(code)
+"""
+
+
+def replay(events: list[dict], cores: int = 2) -> float:
+    """Seconds the traced run would take on ``cores`` idle cores: the parent's CPU between its forks and
+    joins, each child's CPU from its fork, every runnable process at ``min(1, cores / runnable)`` of a core."""
+    child_cpu = {e["name"]: e["cpu"] for e in events if e["ev"] == "child"}
+    steps, last = [], 0.0  # the parent: ("cpu", s) | ("fork", name) | ("join", name)
+    for e in events:
+        if e["ev"] in ("fork", "join", "end"):
+            steps.append(("cpu", max(0.0, e["cpu"] - last)))
+            last = e["cpu"]
+            if e["ev"] != "end":
+                steps.append((e["ev"], e["name"]))
+    left = {}  # running children: CPU left
+    now, i, part = 0.0, 0, None
+    while i < len(steps) or left:
+        if part is None and i < len(steps):
+            kind, val = steps[i]
+            if kind == "fork":
+                left[val] = child_cpu.get(val, 0.0)
+                i += 1
+                continue
+            if kind == "join" and val not in left:
+                i += 1
+                continue
+            part = (kind, val if kind == "cpu" else None)
+        parent_runs = part is not None and part[0] == "cpu"
+        n = len(left) + parent_runs
+        if n == 0:
+            part, i = None, i + 1
+            continue
+        rate = min(1.0, cores / n)
+        dt = min([c / rate for c in left.values()] + ([part[1] / rate] if parent_runs else []))
+        now += dt
+        for k in list(left):
+            left[k] -= dt * rate
+            if left[k] <= 1e-12:
+                del left[k]
+        if parent_runs:
+            part = ("cpu", part[1] - dt * rate)
+            if part[1] <= 1e-12:
+                part, i = None, i + 1
+        elif part is not None and part[0] == "join" and steps[i][1] not in left:
+            part, i = None, i + 1
+    return now
+
+
+def timeline(vehicle: str, runs: int, before: str | None) -> None:
+    """The ``--timeline`` runs (see the module notes)."""
+    import json
+    import os
+
+    tmp = Path(tempfile.mkdtemp(prefix="railvib-bench-"))
+    srcs = ([("before", os.path.abspath(before))] if before else []) + [("now", None)]
+    print(f"{'run':8s} {'wall':>6s} {'parent':>7s}  children (CPU s)  -> quiet estimate on 2 cores; load")
+    for _ in range(runs):
+        for label, src in srcs:
+            log = tmp / "trace.jsonl"
+            log.write_text("")
+            env = {**os.environ, **({"PYTHONPATH": src} if src else {})}
+            shutil_out = tmp / "out"
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", _TRACE, str(log), str(shutil_out), vehicle], check=True, env=env,
+                           stdout=subprocess.DEVNULL)
+            wall = time.perf_counter() - t0
+            events = [json.loads(line) for line in log.read_text().splitlines()]
+            end = next(e for e in events if e["ev"] == "end")
+            kids = ", ".join(f"{e['what'].split('.')[-3] if 'locals' in e['what'] else e['what'].split('.')[-1]} "
+                             f"{e['cpu']:.2f}" for e in events if e["ev"] == "child")
+            print(f"{label:8s} {wall:6.2f} {end['cpu']:7.2f}  {kids}  -> {replay(events):.2f} s; "
+                  f"load {os.getloadavg()[0]:.1f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vehicle", nargs="?", default="emu-trailer")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--timeline", type=int, metavar="N", help="N traced runs and the quiet estimate (module notes)")
+    ap.add_argument("--before", metavar="SRC", help="with --timeline: alternate with the railvib in SRC")
     args = ap.parse_args()
+    if args.timeline:
+        timeline(args.vehicle, args.timeline, args.before)
+        return
     print(f"railvib report {args.vehicle}; {machine()}")
     tmp = Path(tempfile.mkdtemp(prefix="railvib-bench-"))
     rows = {}
