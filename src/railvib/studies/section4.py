@@ -126,6 +126,8 @@ def _run(preset, element_size, stations, n_modes, method, stiffnesses, time_stif
     u = spec.equipment[0].unbalance or 0.02
     w_u = 2 * np.pi * UNBALANCE_HZ
     ks = [float(k) for k in stiffnesses]
+    import railvib.models.build  # noqa: F401 - the vehicle builder (and wheel-rail contact) imported once, before the forks
+
     shell_mesh(spec)  # meshed before the fork, for both processes
     # on the second core meanwhile: the full shell's modes (Table 2) and the beam-carbody vehicles
     side = Aside(lambda: original_modes(spec),
@@ -162,7 +164,7 @@ def _sweep(spec, c3, lay, unit, key, other_method, floor, targets, speed, u, w_u
         return _point(with_values(spec, {key: k}), unit, targets, floor, u, w_u, t, speed, seed, dt, k in tk)
 
     # the last stiffnesses on the second core (the shell is reduced: the fork inherits it); one more here,
-    # since the forked process pays the first vehicle's set-up again
+    # since the forked process's first vehicle costs several (it writes to memory pages shared with this one)
     half = (nk + 2) // 2
     rest = Aside(*(partial(point, k) for k in ks[half:]))
     carbody_modes = None
