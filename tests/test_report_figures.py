@@ -334,3 +334,24 @@ def test_work_computed_aside_returns_its_value_or_its_error():
             dead = d.compute(lambda: os._exit(5), "the dying part")
             with pytest.raises(AnalysisError, match="the dying part: .*exit code 5"):
                 dead()
+
+
+def test_the_advisor_section_computed_aside_fails_whole(tmp_path, monkeypatch):
+    # the design section runs in its own process where one can be forked (monkeypatched code is inherited)
+    from railvib.report import build, design
+    from railvib.report.figures import FigureDrawer
+
+    def broken(spec, **kwargs):
+        raise RuntimeError("advisor broke")
+
+    monkeypatch.setattr(design, "section", broken)
+    out = tmp_path / "r"
+    with pytest.raises(RuntimeError, match="advisor broke"), FigureDrawer(enabled=False) as drawer:
+        sections = build.build_sections(load_vehicle("paper-500kg"), skip=("ride",), drawer=drawer)
+        build.write_report(sections, out, "t", figures=False, drawer=drawer)
+    assert not out.exists() and not any(p.name.startswith(".r") for p in tmp_path.iterdir())
+    monkeypatch.setattr(design, "section", lambda spec, **kw: Section("design", "Advisor", ("<p>fine</p>",)))
+    with FigureDrawer(enabled=False) as drawer:
+        sections = build.build_sections(load_vehicle("paper-500kg"), skip=("ride",), drawer=drawer)
+        build.write_report(sections, out, "t", figures=False, drawer=drawer)
+    assert [s.key for s in sections][-1] == "design" and "<p>fine</p>" in (out / "index.html").read_text()
