@@ -11,7 +11,7 @@ frequencies and of the Fig. 13 acceleration amplitudes. Rows give wall and CPU t
 process, see ``bench_carbody.py``).
 
 Quiet-machine estimate (``--timeline``): the command runs in a fresh process that records CPU seconds
-at the points where its processes meet: the study's forked work aside (:class:`railvib.studies.aside.Aside`:
+at the points where its processes meet: the study's forked work aside (:class:`railvib.fe.aside.Aside`:
 the parent's CPU when it forked and asked for each answer, the forked process's when it sent it) and the
 writing (the parent's CPU and the figure worker's, which start together). On a quiet machine with two
 cores each process has its own core, so the wall time is the parent's CPU up to the writing, plus what it
@@ -40,7 +40,7 @@ TIMELINE = r"""
 import json, resource, sys, time
 from railvib.studies import common
 try:
-    from railvib.studies import aside
+    from railvib.fe import aside
 except ImportError:
     aside = None
 asides, marks = [], {}

@@ -231,7 +231,7 @@ print("ok")
 def test_work_aside_gives_the_callers_values_and_falls_back_to_the_caller():
     import os
 
-    from railvib.studies.aside import Aside
+    from railvib.fe.aside import Aside
 
     side = Aside(lambda: os.getpid(), lambda: np.arange(4.0) ** 2)
     pids = side.result(0)

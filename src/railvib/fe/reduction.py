@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railvib.errors import AnalysisError, SpecError
+from railvib.fe.aside import Aside
 from railvib.fe.factor import SPDFactor, solve_many
 from railvib.fe.modal_data import ModalData
 from railvib.fe.model import FEModel, orient, split_rigid
@@ -125,15 +126,22 @@ def _remembered(model: FEModel, b: np.ndarray):
     return None
 
 
-def _condense(model: FEModel, b: np.ndarray, i: np.ndarray):
-    """Guyan parts: factor of K_ii, X = -K_ii⁻¹ K_ib, reduced K and M."""
+def _interior(model: FEModel, i: np.ndarray):
+    """``K_ii`` (CSC) and ``M_ii`` (CSR), the interior blocks."""
+    import scipy.sparse as sp
+
+    return sp.csc_matrix(model.stiffness[i][:, i]), sp.csr_matrix(model.mass[i][:, i])
+
+
+def _condense(model: FEModel, b: np.ndarray, i: np.ndarray, interior=None):
+    """Guyan parts: factor of K_ii, X = -K_ii⁻¹ K_ib, reduced K and M (``interior``: :func:`_interior`)."""
     import scipy.sparse as sp
 
     from railvib.progress import stage
 
     stage("factorisation")
     k, m = model.stiffness, model.mass
-    kii = sp.csc_matrix(k[i][:, i])
+    kii, mii = _interior(model, i) if interior is None else interior
     kib_s = sp.csr_matrix(k[i][:, b])  # sparse: only the interior DOFs next to the boundary couple
     kib = kib_s.toarray()
     try:
@@ -148,7 +156,6 @@ def _condense(model: FEModel, b: np.ndarray, i: np.ndarray):
                             "every rigid-body motion (>= 3 non-collinear nodes)")
     kr = k[b][:, b].toarray() + kib_s.T @ x
     mib_s = sp.csr_matrix(m[i][:, b])  # empty for a lumped mass
-    mii = sp.csr_matrix(m[i][:, i])
     mbx = mib_s.T @ x
     mr = m[b][:, b].toarray() + mbx + mbx.T + _xt_m_x(x, mii)
     return lu, kii, mii, x, mib_s, 0.5 * (kr + kr.T), 0.5 * (mr + mr.T)
@@ -187,21 +194,29 @@ def craig_bampton(model: FEModel, node_rows, n_fixed_modes: int, *, rotations: b
     n_q = int(n_fixed_modes)
     if n_q < 0:
         raise SpecError(f"Craig-Bampton: n_fixed_modes={n_fixed_modes} must be >= 0")
-    import scipy.sparse.linalg as spla
-
     from railvib.progress import job
 
     rows, b, i, layout, rot = _partition(model, node_rows, rotations)
     if n_q >= i.size - 1:
         raise SpecError(f"Craig-Bampton: n_fixed_modes={n_q} must be < {i.size - 1} (interior DOFs)")
-    with job("Craig-Bampton", 3 if n_q else 2) as bar:
-        lu, kii, mii, x, mib_s, kr, mr = _condense(model, b, i)
-        _remember(model, b, kr, mr)
-        if n_q == 0:
-            return ReducedModel("craig-bampton", kr, mr, model.node_ids[rows], model.node_xyz[rows], layout,
-                                b.size, model.n_rigid, np.zeros(0), rot)
-        bar.stage("fixed-interface modes (Lanczos)")
-        lam, phi = spla.eigsh(kii, k=n_q, M=mii, sigma=0.0, which="LM", OPinv=lu.operator())
+    interior = _interior(model, i)
+    kii, mii = interior
+    # the fixed-interface modes on the second core (their own factor of K_ii) while the constraint modes
+    # are solved here; computed here after them (on their factor) where no process can be forked
+    factored: dict = {}
+    side = Aside(lambda: _fixed_interface_modes(kii, mii, n_q, factored.get("lu"))) if n_q else None
+    try:
+        with job("Craig-Bampton", 3 if n_q else 2) as bar:
+            factored["lu"], kii, mii, x, mib_s, kr, mr = _condense(model, b, i, interior)
+            _remember(model, b, kr, mr)
+            if n_q == 0:
+                return ReducedModel("craig-bampton", kr, mr, model.node_ids[rows], model.node_xyz[rows], layout,
+                                    b.size, model.n_rigid, np.zeros(0), rot)
+            bar.stage("fixed-interface modes (Lanczos)")
+            lam, phi = side.result(0)
+    finally:
+        if side is not None:
+            side.close()
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
     phi = orient(phi / np.sqrt(np.einsum("in,in->n", phi, mii @ phi)))
@@ -216,6 +231,15 @@ def craig_bampton(model: FEModel, node_rows, n_fixed_modes: int, *, rotations: b
     m_full[nb:, :nb] = mbq.T
     return ReducedModel("craig-bampton", k_full, m_full, model.node_ids[rows], model.node_xyz[rows], layout,
                         nb, model.n_rigid, np.sqrt(np.abs(lam)) / (2 * np.pi), rot)
+
+
+def _fixed_interface_modes(kii, mii, n_q: int, lu: SPDFactor | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ``n_q`` lowest eigenpairs of ``K_ii φ = λ M_ii φ`` (shift-invert Lanczos about 0; K_ii is positive
+    definite, the interface holds the body); ``lu``: K_ii's factor where made already."""
+    import scipy.sparse.linalg as spla
+
+    lu = SPDFactor(kii) if lu is None else lu
+    return spla.eigsh(kii, k=n_q, M=mii, sigma=0.0, which="LM", OPinv=lu.operator())
 
 
 def reduced_modes(reduced: ReducedModel, n_modes: int | None = None, labels=None) -> ModalData:

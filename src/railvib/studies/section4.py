@@ -31,11 +31,11 @@ from railvib.analysis.modes import modal_analysis
 from railvib.analysis.static import static_deflections
 from railvib.analysis.time_response import check_time_step, time_response
 from railvib.errors import SpecError
+from railvib.fe.aside import Aside
 from railvib.models.carbody_shell3d import reduced_shell, shell_mesh
 from railvib.models.unit_layout import rigid_base_model
 from railvib.progress import stage
 from railvib.spec import load_vehicle, with_values
-from railvib.studies.aside import Aside
 from railvib.studies.common import Finding, StudyResult, welch_psd
 from railvib.studies.section4_model import (
     REDUCTIONS,

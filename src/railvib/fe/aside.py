@@ -1,8 +1,9 @@
 """Work computed aside: in a forked process on another core while the caller computes on, where that pays.
 
-A study's independent parts (the full shell's free–free modes, the cross-check vehicles) run on the
-second core while the caller reduces the shell and sweeps the vehicles; :meth:`Aside.result` waits for
-the answer (pickled back through a pipe). Without a second core, a ``fork`` start method or with other
+Independent parts of a computation run on the second core while the caller goes on: a Craig–Bampton
+reduction's fixed-interface modes beside its constraint modes (:func:`railvib.fe.reduction.craig_bampton`),
+a study's full shell modes and cross-check vehicles beside the reduction and the sweep
+(:mod:`railvib.studies.section4`); :meth:`Aside.result` waits for the answer (pickled back through a pipe). Without a second core, a ``fork`` start method or with other
 threads running in the process (a fork copies their locks), or when the forked process fails in any way,
 the work runs in the caller when its result is asked for: the same functions, the same numbers.
 
