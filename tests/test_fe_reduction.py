@@ -89,3 +89,17 @@ def test_guyan_after_craig_bampton_reuses_its_condensation_exactly():
     assert other.stiffness.shape != again.stiffness.shape
     twin = beam_model(BeamSpec(L, 48, lambda x: 1600 + 20 * x, 4.0e9, point_masses=((6.0, 2000.0),)))
     assert reduction._remembered(twin, reduction._partition(twin, rows)[1]) is None  # another object
+
+
+def test_craig_bampton_fixed_interface_modes_aside_equal_those_computed_in_process(monkeypatch):
+    # the fixed-interface modes come from a forked process where one can be had; without one (no fork)
+    # they are computed after the constraint modes on the same factor: the same reduced model
+    from railvib.fe import aside
+
+    rows = interface(5)
+    forked = craig_bampton(MODEL, rows, 6)
+    monkeypatch.setattr(aside, "_fork_context", lambda: None)
+    here = craig_bampton(MODEL, rows, 6)
+    np.testing.assert_allclose(here.fixed_interface_hz, forked.fixed_interface_hz, rtol=1e-10)
+    np.testing.assert_allclose(here.stiffness, forked.stiffness, rtol=1e-10, atol=1e-10 * np.abs(here.stiffness).max())
+    np.testing.assert_allclose(here.mass, forked.mass, rtol=1e-10, atol=1e-10 * np.abs(here.mass).max())
