@@ -252,6 +252,14 @@ class Explorer:
         finally:
             self._syncing = False
         self.undo.disabled = not self.design.can_undo
+
+    def _show_tables(self, resp: Responses | None) -> None:
+        """The modes table of ``resp`` and the changed keys: shown with the checks, once the slider rests (a
+        table put in the page makes the browser recompute the styles its figures read on each redraw)."""
+        if resp is not None:
+            rows = [[i + 1, lab, f, z] for i, (lab, f, z) in enumerate(resp.mode_rows())]
+            self.modes_view.object = ("<b>Modes up to 100 Hz</b>" +
+                                      table(["#", "mode", "frequency (Hz)", "damping ratio"], rows, "rv-modes-table"))
         rows = [[p, fmt(old), fmt(new)] for p, (old, new) in self.design.changed().items()]
         self.changed_view.object = (table(["changed key", "file", "now"], rows, "rv-changed-table") if rows
                                     else "<i>No key changed from the file.</i>")
@@ -381,9 +389,6 @@ class Explorer:
                                                    f"{who}: no unbalance key in the file (none is invented)")
             self.unb_plot.set(RUNNING_FREQ, resp.unbalance, list(resp.running_orders) + bending,
                               [(lab, r.unbalance) for lab, r in pinned], pins_key)
-        rows = [[i + 1, lab, f, z] for i, (lab, f, z) in enumerate(resp.mode_rows())]
-        self.modes_view.object = ("<b>Modes up to 100 Hz</b>" +
-                                  table(["#", "mode", "frequency (Hz)", "damping ratio"], rows, "rv-modes-table"))
         self.pins_view.object = "".join(
             f"<div style='color:{c}'>&#9472;&#9472; {html.escape(lab)}: "
             f"{html.escape(', '.join(f'{p}={fmt(v)}' for p, v in pin.changes.items()) or 'the file')}</div>"
@@ -394,6 +399,8 @@ class Explorer:
                      error: BaseException | None) -> None:
         busy = generation != self._generation  # a newer design was asked for: its results will follow
         self._computing(generation)
+        if not busy:
+            self._show_tables(resp)
         if error is not None:
             self._show_error(error)
             self.status.object = BUSY + "computing&hellip;" if busy else "stopped: see the message"

@@ -15,7 +15,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from bokeh.models import ColumnDataSource, HoverTool, Range1d, Span
+from bokeh.models import ColumnDataSource, CustomJSTickFormatter, HoverTool, Range1d, Span
 from bokeh.palettes import Category10_10, Dark2_8
 from bokeh.plotting import figure
 
@@ -27,6 +27,18 @@ SPAN_DECADES = 7
 otherwise stretch it without end)."""
 
 
+_LOG_LABELS = """
+const sup = {'0': '\u2070', '1': '\u00b9', '2': '\u00b2', '3': '\u00b3', '4': '\u2074', '5': '\u2075',
+             '6': '\u2076', '7': '\u2077', '8': '\u2078', '9': '\u2079', '-': '\u207b'};
+const expos = ticks.map(t => Math.round(Math.log10(t)));
+if (new Set(expos).size < expos.length) return String(Number(tick.toPrecision(3)));
+return '10' + String(expos[index]).split('').map(c => sup[c]).join('');
+"""
+"""A log axis' labels as Bokeh's own (``10`` and its exponent, or the plain number when two ticks share
+a decade), each one plain text with a superscript exponent: Bokeh measures and draws every label on each
+redraw, and its base-and-exponent label is two texts with all their styles read again."""
+
+
 def _figure(title: str, y_label: str, x_range, x_label: str = "frequency (Hz)", log_x: bool = True,
             log_y: bool = True, height: int = HEIGHT, y_range=None):
     fig = figure(title=title, width=WIDTH, height=height, x_axis_type="log" if log_x else "linear",
@@ -34,6 +46,9 @@ def _figure(title: str, y_label: str, x_range, x_label: str = "frequency (Hz)", 
                  tools="pan,wheel_zoom,box_zoom,reset,save", toolbar_location="right", x_range=x_range,
                  y_range=y_range if y_range is not None else Range1d(0.1, 10.0))
     fig.title.text_font_size = "11pt"
+    for axis, log in ((fig.xaxis, log_x), (fig.yaxis, log_y)):
+        if log:
+            axis.formatter = CustomJSTickFormatter(code=_LOG_LABELS)
     return fig
 
 
