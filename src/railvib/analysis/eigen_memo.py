@@ -30,7 +30,11 @@ _lock = threading.Lock()
 
 
 def _digest(kind: str, arrays: tuple[np.ndarray, ...]) -> bytes:
-    h = hashlib.blake2b(f"{kind}{[(a.dtype.str, a.shape) for a in arrays]}".encode(), digest_size=20)
+    """SHA-1 of the kind, each array's type, byte order and shape, and their bytes: a cache key, not a
+    signature (SHA-1 is the fastest of hashlib's on CPUs with SHA instructions, and on others about
+    blake2b's speed)."""
+    head = kind + "".join([a.dtype.char + a.dtype.byteorder + str(a.shape) for a in arrays])
+    h = hashlib.sha1(head.encode(), usedforsecurity=False)
     for a in arrays:
         h.update(a if a.flags.c_contiguous else np.ascontiguousarray(a))
     return h.digest()
@@ -80,6 +84,7 @@ def clear() -> None:
 
 def _frozen(x):
     if isinstance(x, np.ndarray):
-        x = x if x.flags.owndata or x.base is None else x.copy()
+        if x.base is not None:  # a view: a copy, so the memory does not keep (or share) its base
+            x = x.copy()
         x.flags.writeable = False
     return x

@@ -80,6 +80,7 @@ MODAL_ZERO = 1e-10
 as 0.0 and left out of the check."""
 
 _N_CHECK = 6  # check frequencies of the modal method
+_TINY = float(np.finfo(float).tiny)
 _CHUNK_BYTES = 64 * 2**20  # memory per frequency block of intermediate arrays
 
 
@@ -117,7 +118,7 @@ class ModalForm:
 
 
 def _is_symmetric(a: np.ndarray) -> bool:
-    return bool(np.abs(a - a.T).max() <= 1e-12 * max(np.abs(a).max(), 1e-300))
+    return bool((a == a.T).all() or np.abs(a - a.T).max() <= 1e-12 * max(np.abs(a).max(), 1e-300))
 
 
 def _first_order(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple:
@@ -258,9 +259,9 @@ def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] |
 
 
 def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple:
-    """The modal form's basis and condition number; its eigenvalues and the largest ``|L_ik|`` of each
-    output and ``|R_kj|`` of each input (the scale of the check); the operands of the modal sum (none
-    of these where the eigenvector matrix could not be factorised).
+    """The modal form's basis and condition number, what the check needs of it (:func:`_check_scale`)
+    and the operands of the modal sum (none of these where the eigenvector matrix could not be
+    factorised).
 
     The factors of the poles with ``Im λ ≥ 0`` come from LAPACK's real eigenvectors: a pair's
     ``v = x + iy`` is two real columns, so ``L = c x + i c y`` and, with ``z = VR⁻¹ b`` from the real LU
@@ -274,12 +275,22 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
     keep = (wi >= 0).nonzero()[0]  # a pair's upper pole comes first, its conjugate next
     pair = wi[keep] > 0
     nxt = keep + pair
-    left = lv[:, keep] + 1j * (lv[:, nxt] * pair)
-    right = z[keep] - 1j * (z[nxt] * pair[:, None])
-    right[pair] *= 0.5
-    lam = wr + 1j * wi
-    return (basis, cond, lam, np.abs(left).max(axis=1), np.abs(right).max(axis=0),
-            *modal_sum.weights(lam[keep], left, right, d, e))
+    lx, ly, zr, zi = lv[:, keep], lv[:, nxt] * pair, z[keep], z[nxt] * pair[:, None]
+    lmax = np.hypot(lx, ly).max(axis=1)
+    rmax = (np.hypot(zr, zi) * (1.0 - 0.5 * pair)[:, None]).max(axis=0)
+    return (basis, cond, *_check_scale(wr, wi, lmax, rmax),
+            *modal_sum.weights(wr[keep] + 1j * wi[keep], lx, ly, zr, zi, d, e))
+
+
+def _check_scale(wr: np.ndarray, wi: np.ndarray, lmax: np.ndarray, rmax: np.ndarray) -> tuple:
+    """What :func:`_modal_discrepancy` needs of the modes: ``MODAL_ZERO max_k |L_ik| max_k |R_kj|``
+    (p × m) and its largest value at any frequency (with ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``),
+    ``Re λ`` and ``Im λ`` of every mode, and the frequencies ``Im λ`` and ``|λ|`` (where a mode's
+    response peaks)."""
+    limit0 = MODAL_ZERO * np.outer(lmax, rmax)
+    decay = np.abs(wr)
+    reach_max = (1.0 / decay).sum() if decay.all() else math.inf  # infinite with an undamped mode
+    return limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)])
 
 
 def _real_modes(a: np.ndarray) -> tuple:
@@ -330,14 +341,14 @@ def _condition(v: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | No
     real LU factorisation serves the estimate and ``VR⁻¹ b``. The factors are ``None`` where ``v`` is
     singular, non-finite or conditioned beyond 1e15.
     """
-    if not np.isfinite(v).all():
-        return float("inf"), None, None
+    anorm = scipy.linalg.lapack.dlange("1", v)  # not finite where v is not (LAPACK propagates NaN)
+    if not math.isfinite(anorm):
+        return math.inf, None, None
     lu, piv, info = scipy.linalg.lapack.dgetrf(v)
     if info != 0:
-        return float("inf"), None, None
-    anorm = np.abs(v).sum(axis=0).max()
+        return math.inf, None, None
     rcond, _ = scipy.linalg.lapack.dgecon(lu, anorm, norm="1")
-    cond = float("inf") if rcond <= 0 else float(1.0 / rcond)
+    cond = math.inf if rcond <= 0 else float(1.0 / rcond)
     if not cond < 1e15:
         return cond, None, None
     return cond, lu, piv
@@ -357,7 +368,11 @@ def _input_columns(system: LinearSystem, inputs: Sequence[str] | None) -> list[i
     elif isinstance(inputs, str):
         raise AnalysisError(f"inputs={inputs!r}: expected a sequence of input names, not one string")
     else:
-        cols = [system.input_index(name) for name in inputs]
+        names = [i.name for i in system.inputs]
+        try:
+            cols = [names.index(name) for name in inputs]
+        except ValueError:  # the system's own error names the valid inputs
+            cols = [system.input_index(name) for name in inputs]
     if not cols:
         raise AnalysisError("inputs: expected at least one input; the system has none or none were named")
     return cols
@@ -412,32 +427,38 @@ def _modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float,
     """Largest |H_modal − H_direct| at a few frequencies, relative to each pair's peak, and the pairs
     below resolution.
 
-    ``h_modal`` is (p, m, nf); ``scale`` is ``(λ, max_k |L_ik|, max_k |R_kj|)``. The peak of a pair is
-    its largest ``|H_modal|`` at the check frequencies and at the two frequencies of the grid on either
-    side of each mode's ``Im λ`` and ``|λ|``, where the response of a mode peaks: never above the peak
-    over the whole grid, so the check is never more lenient than against that one. A modal sum that
-    is not finite there fails it (``H_modal = W G`` is finite wherever ``W`` is and no ``1/g`` is zero,
-    which happens only at an undamped mode's ``|λ|``). A pair is below resolution when its modal sum over all
+    ``h_modal`` is (p, m, nf); ``scale`` is :func:`_check_scale`'s. The peak of a pair is its largest
+    ``|H_modal|`` at the check frequencies and at the two frequencies of the grid on either side of
+    each mode's ``Im λ`` and ``|λ|``, where the response of a mode peaks: never above the peak over the
+    whole grid, so the check is never more lenient than against that one. A modal sum that is not
+    finite there fails it (``H_modal = W G`` is finite wherever ``W`` is and no ``1/g`` is zero, which
+    happens only at an undamped mode's ``|λ|``). A pair is below resolution when its modal sum over all
     frequencies and its direct solves at the check frequencies both stay under ``MODAL_ZERO`` of what
     its modes could give at the check frequencies if each linked its output to its input,
     ``max_k |L_ik| max_k |R_kj| max_ω Σ_k 1/|iω − λ_k|``: its input does not reach its output (a
     symmetric vehicle's vertical output and lateral input) and both methods return rounding noise.
     Those pairs are left out of the discrepancy.
     """
+    limit0, limit_max, lam_re, lam_im, targets = scale
     idx = _check_indices(omega.size)
+    k = idx.size
     h_ref = _check_solves(system, out, cols, omega[idx])
-    lam, lmax, rmax = scale
-    reach = np.max(np.sum(1.0 / np.abs(1j * omega[idx, None] - lam), axis=1))
-    limit = MODAL_ZERO * reach * np.outer(lmax, rmax)
-    peak = np.abs(h_modal[..., _near_modes(omega, lam, idx)]).max(axis=-1)
-    zero = np.isfinite(limit) & (peak <= limit) & (np.abs(h_ref).max(axis=-1) <= limit)
-    if zero.any():  # candidates: their peak over the whole grid decides
-        zero[zero] = np.abs(h_modal[zero]).max(axis=-1) <= limit[zero]
-    diff = np.where(zero, 0.0, np.abs(h_modal[..., idx] - h_ref).max(axis=-1))
-    rel = float(np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0)).max())
-    if math.isnan(rel) or not np.isfinite(peak).all():
-        return math.inf, zero
-    return rel, zero
+    sampled = h_modal[..., _sampled(omega, targets, idx)]  # the check frequencies first
+    peak = np.abs(sampled).max(axis=-1)
+    diff = np.abs(sampled[..., :k] - h_ref).max(axis=-1)
+    zero = None
+    if (peak <= limit_max).any():  # a pair may be below resolution
+        reach = (1.0 / np.hypot(omega[idx, None] - lam_im, lam_re)).sum(axis=1).max()
+        limit = reach * limit0
+        zero = (peak <= limit) & (np.abs(h_ref).max(axis=-1) <= limit) & np.isfinite(limit)
+        if zero.any():  # candidates: their peak over the whole grid decides
+            zero[zero] = np.abs(h_modal[zero]).max(axis=-1) <= limit[zero]
+            diff[zero] = 0.0
+    # a zero peak with a zero difference is no discrepancy; with any, an infinite one
+    rel = float((diff / np.maximum(peak, _TINY)).max())
+    if math.isnan(rel) or not math.isfinite(peak.sum()):
+        rel = math.inf
+    return rel, (np.zeros(peak.shape, bool) if zero is None else zero)
 
 
 @functools.lru_cache(maxsize=16)
@@ -448,16 +469,14 @@ def _check_indices(nf: int) -> np.ndarray:
     return idx
 
 
-def _near_modes(omega: np.ndarray, lam: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``idx`` and the indices of the grid frequencies on either side of each mode's ``Im λ`` and
-    ``|λ|`` (a grid in any order). Where ``1/g`` of an undamped mode is zero on the grid, this is
-    where."""
-    target = np.concatenate([lam.imag, np.abs(lam)])
+def _sampled(omega: np.ndarray, targets: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``idx`` and the indices of the grid frequencies on either side of each of ``targets`` (a grid
+    in any order)."""
     order = None
     if omega.size > 1 and not (omega[1:] >= omega[:-1]).all():
         order = np.argsort(omega)
         omega = omega[order]
-    i = np.searchsorted(omega, target)
+    i = np.searchsorted(omega, targets)
     near = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, omega.size - 1)])
     return np.concatenate([idx, near if order is None else order[near]])
 
@@ -469,15 +488,16 @@ def _check_solves(system: LinearSystem, out: OutputSet, cols: list[int], omega: 
     if cols != list(range(b0.shape[1])):
         b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
     w = omega[:, None, None]
+    w2 = -(w * w)
     z = np.empty((omega.size, system.n, system.n), complex)
-    np.multiply(-(w * w), system.m, out=z.real)
+    np.multiply(w2, system.m, out=z.real)
     z.real += system.k
     np.multiply(w, system.c, out=z.imag)
     rhs = np.empty((omega.size, *b0.shape), complex)
     rhs.real[:] = b0
     np.multiply(w, b1, out=rhs.imag)
     s = np.empty((omega.size, *out.sd.shape), complex)  # Sd + iω Sv − ω² Sa
-    np.multiply(-(w * w), out.sa, out=s.real)
+    np.multiply(w2, out.sa, out=s.real)
     s.real += out.sd
     np.multiply(w, out.sv, out=s.imag)
     h = s @ np.linalg.solve(z, rhs)
@@ -517,7 +537,7 @@ def frf_array(
 
 def _frequencies(freq) -> np.ndarray:
     f = np.asarray(freq, dtype=float)
-    if f.ndim != 1 or f.size == 0 or not np.isfinite(f).all() or (f < 0).any():
+    if f.ndim != 1 or f.size == 0 or not (f.min() >= 0.0 and f.max() < math.inf):  # NaN fails both
         raise AnalysisError(f"freq: expected a non-empty 1-D array of finite frequencies >= 0 Hz, got shape {f.shape}")
     return f
 
@@ -536,7 +556,7 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
         # (other frequencies) costs only the sum and its check
         basis, condition, *ops = eigen_memo.memo("modal sum operands", _modal_key(system, outputs, cols),
                                                 lambda: _modal_operands(system, outputs, cols))
-        scale, ops = ops[:3], ops[3:]
+        scale, ops = ops[:5], ops[5:]
         attrs.update(modal_basis=basis, eigenvector_condition=condition)
         if not condition <= MODAL_MAX_CONDITION:
             attrs["fallback"] = (f"eigenvector condition number {condition:.3g} > {MODAL_MAX_CONDITION:.0e}; "

@@ -18,10 +18,9 @@ one **real** matrix product on the interleaved real and imaginary parts of ``G``
 arithmetic of the complex product over all poles, and the result comes out in the ``(output, input,
 frequency)`` layout the callers return.
 
-The denominators ``1/g`` of a block of frequencies come from one small real matrix product of their
-coefficients with ``[1; iω; −ω²]``, written straight into ``G``'s rows (numpy's scattered writes into
-the real and imaginary parts of a complex array cost twice as much); then one complex reciprocal and
-one product by ``iω`` per pole and frequency.
+The denominators ``1/g`` come from one small real matrix product of their coefficients with
+``[1; iω; −ω²]`` (numpy's scattered writes into the real and imaginary parts of a complex array cost
+twice as much); then one complex reciprocal and one product by ``iω`` per pole and frequency.
 
 The frequencies are taken in blocks whose ``G`` stays in the L2 cache: fresh pages of large
 temporaries (page faults and the zeroing behind them) cost more than the arithmetic at these sizes.
@@ -34,6 +33,7 @@ import numpy as np
 __all__ = ["evaluate", "modal_sum", "operands", "weights"]
 
 _BLOCK_BYTES = 400 * 2**10  # G's and H's block of frequencies together: within the L2 cache
+_Z_BYTES = 2**20  # the denominators of several blocks, computed at once
 
 
 def modal_sum(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray,
@@ -74,22 +74,34 @@ def operands(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray
             np.sort_complex(lam[upper]), np.sort_complex(np.conj(lam[lam.imag < 0]))):
         raise ValueError("modal_sum: the eigenvalues are not in conjugate pairs (expected a real state matrix)")
     keep = upper | (lam.imag == 0)
-    return weights(lam[keep], left[:, keep], right[keep], d, e)
+    lk, lf = lam[keep], left[:, keep]
+    rf = right[keep] * (2.0 - (lk.imag == 0))[:, None]  # a pair counts both of its poles
+    return weights(lk, lf.real, lf.imag, rf.real, -rf.imag, d, e)
 
 
-def weights(lk: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray) -> tuple:
+def weights(lk: np.ndarray, lx: np.ndarray, ly: np.ndarray, zr: np.ndarray, zi: np.ndarray, d: np.ndarray,
+            e: np.ndarray) -> tuple:
     """:func:`evaluate`'s operands from the poles with ``Im λ ≥ 0`` only (each pair's upper pole and
-    the real poles, ``lk``, K) and their factors ``L`` (p × K) and ``R`` (K × m): ``W`` (p·m × 2K + 1
-    or 2K + 2 with ``E``), the coefficients of the poles' denominators (:func:`_denominators`) and the
-    shape ``(p, m)``."""
+    the real poles, ``lk``, K) and the real and imaginary parts of their factors: ``L = lx + i ly``
+    (p × K) and ``h R = zr − i zi`` (K × m) with ``h = 2`` for a pair (it counts both of its poles)
+    and 1 for a real pole. The weights are then ``α = h Re r = lx zr + ly zi``,
+    ``τ = h Im r = ly zr − lx zi`` and ``β = −h Re(r λ̄) = −(α Re λ + τ Im λ)`` for each pole's
+    outer products.
+
+    Returns ``W`` (p·m × 2K + 1, or 2K + 2 with ``E``), the coefficients of the poles' denominators
+    (:func:`_denominators`) and the shape ``(p, m)``.
+    """
     p, nm = d.shape
     nk = lk.size
-    half = 2.0 - (lk.imag == 0)  # a pair counts both of its poles
-    res = (left.T[:, :, None] * right[:, None, :]).reshape(nk, p * nm)
+    lxt, lyt, zr, zi = lx.T[:, :, None], ly.T[:, :, None], zr[:, None, :], zi[:, None, :]
+    alpha = lxt * zr + lyt * zi  # (K, p, m)
+    tau = lyt * zr - lxt * zi
     has_e = bool(e.any())
     w = np.empty((p * nm, 2 * nk + 1 + has_e))
-    np.multiply((res * np.conj(lk)[:, None]).real.T, -half, out=w[:, :nk])
-    np.multiply(res.real.T, half, out=w[:, nk:2 * nk])
+    beta = alpha * -lk.real[:, None, None]
+    beta -= lk.imag[:, None, None] * tau
+    w[:, :nk] = beta.reshape(nk, p * nm).T
+    w[:, nk:2 * nk] = alpha.reshape(nk, p * nm).T
     w[:, 2 * nk] = d.ravel()
     if has_e:
         w[:, 2 * nk + 1] = e.ravel()
@@ -120,27 +132,30 @@ def _powers(omega: np.ndarray) -> np.ndarray:
 def evaluate(ops: tuple, omega: np.ndarray) -> np.ndarray:
     """``H`` (p, m, nf) at ``omega`` from :func:`operands`: ``W G`` in blocks of frequencies.
 
-    In each block, one small real product gives ``1/g`` (complex, in place in ``G``), one reciprocal
-    ``g`` and one product ``iω g``.
+    One small real product gives ``1/g`` of many blocks at once; in each block, one reciprocal writes
+    ``g`` into ``G`` and one product ``iω g``.
     """
     w, den, (p, nm) = ops
     nk, kk, nf = den.shape[0], w.shape[1], omega.size
     h = np.empty((p * nm, nf), complex)
     hv = h.view(float)
     step = max(1, min(nf, max(64, _BLOCK_BYTES // (16 * (kk + p * nm)))))
+    zstep = step * max(1, _Z_BYTES // (16 * nk * step))
     g = np.zeros((kk, step), complex)
     gv = g.view(float)
     g[2 * nk] = 1.0
-    powers = _powers(omega)
+    z = np.empty((nk, min(nf, zstep)), complex)
     iw = 1j * omega
-    for start in range(0, nf, step):
-        stop = min(nf, start + step)
-        n = stop - start
-        pole = g[:nk, :n]
-        np.matmul(den, powers[:, 2 * start:2 * stop], out=gv[:nk, :2 * n])  # 1/g
-        np.reciprocal(pole, out=pole)
-        np.multiply(pole, iw[start:stop], out=g[nk:2 * nk, :n])
-        if kk == 2 * nk + 2:
-            g[2 * nk + 1, :n] = iw[start:stop]
-        np.matmul(w, gv[:, :2 * n], out=hv[:, 2 * start:2 * stop])
+    for zstart in range(0, nf, zstep):
+        zstop = min(nf, zstart + zstep)
+        np.matmul(den, _powers(omega[zstart:zstop]), out=z.view(float)[:, :2 * (zstop - zstart)])  # 1/g
+        for start in range(zstart, zstop, step):
+            stop = min(zstop, start + step)
+            n = stop - start
+            pole = g[:nk, :n]
+            np.reciprocal(z[:, start - zstart:stop - zstart], out=pole)
+            np.multiply(pole, iw[start:stop], out=g[nk:2 * nk, :n])
+            if kk == 2 * nk + 2:
+                g[2 * nk + 1, :n] = iw[start:stop]
+            np.matmul(w, gv[:, :2 * n], out=hv[:, 2 * start:2 * stop])
     return h.reshape(p, nm, nf)
