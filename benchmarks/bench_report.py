@@ -42,7 +42,18 @@ def imports() -> float:
     return float(out.stdout.strip())
 
 
-def parts(name: str, repeat: int) -> dict[str, float]:
+def best(fn, repeat: int) -> tuple[float, float]:
+    """The shortest wall time and the shortest CPU time (this process) of ``repeat`` runs of ``fn()``."""
+    walls, cpus = [], []
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return min(walls), min(cpus)
+
+
+def parts(name: str, repeat: int) -> dict[str, tuple[float, float]]:
     from railvib.report.build import available_sections, build_sections
     from railvib.report.settings import resolve
     from railvib.report.vehicle import vertical_sections
@@ -51,7 +62,7 @@ def parts(name: str, repeat: int) -> dict[str, float]:
     spec = load_vehicle(name)
     settings = resolve(spec)
     build_sections(spec, skip=("design",))  # warm-up: imports, FE caches
-    out = {"vehicle, modes, units, base, static": best_of(lambda: vertical_sections(spec, None, settings), repeat)[0]}
+    out = {"vehicle, modes, units, base, static": best(lambda: vertical_sections(spec, None, settings), repeat)}
     extras = {"design": {"max_static_deflection": settings.max_static_deflection},
               "ride": {"track": settings.track, "speeds": settings.speeds},
               "vehicle3d": {"track": settings.track, "settings": settings}}
@@ -59,25 +70,30 @@ def parts(name: str, repeat: int) -> dict[str, float]:
 
     for part in available_sections(spec):
         mod = importlib.import_module(f"railvib.report.{part}")
-        out[part] = best_of(lambda m=mod, p=part: m.section(spec, **extras.get(p, {})), 1 if part == "design"
-                            else repeat)[0]
+        out[part] = best(lambda m=mod, p=part: m.section(spec, **extras.get(p, {})), 1 if part == "design"
+                         else repeat)
     return out
 
 
-def figures(name: str, repeat: int) -> tuple[dict[str, float], float, float, float]:
-    """Each figure's time (built and saved in this process), all serially, the report's drawer, writing."""
+def figures(name: str, repeat: int) -> tuple[dict[str, tuple[float, float]], tuple, float, tuple]:
+    """Each figure's time (built and saved in this process, as the report saves it), all serially, the
+    report's drawer (wall), writing the data files and index.html."""
     import io
 
+    from railvib.report import figures as drawing
     from railvib.report.build import build_sections, write_report
     from railvib.report.figures import FigureDrawer
+
+    png = {"compress_level": getattr(drawing, "PNG_LEVEL", 6)}
     from railvib.spec import load_vehicle
 
     sections = build_sections(load_vehicle(name), skip=("design",))
     each = {}
     for s in sections:
         for fig_name, build in s.figures.items():
-            each[fig_name] = best_of(lambda b=build: b().savefig(io.BytesIO(), dpi=100, format="png"), repeat)[0]
-    serial = sum(each.values())
+            each[fig_name] = best(lambda b=build: b().savefig(io.BytesIO(), dpi=100, format="png", pil_kwargs=png),
+                                  repeat)
+    serial = tuple(sum(t[i] for t in each.values()) for i in (0, 1))
     tmp = Path(tempfile.mkdtemp(prefix="railvib-bench-"))
 
     def pooled():
@@ -87,7 +103,7 @@ def figures(name: str, repeat: int) -> tuple[dict[str, float], float, float, flo
             d.finish()
 
     pool = best_of(pooled, repeat)[0]
-    write = best_of(lambda: write_report(sections, tmp / "r", "t", figures=False), repeat)[0]
+    write = best(lambda: write_report(sections, tmp / "r", "t", figures=False), repeat)
     return each, serial, pool, write
 
 
@@ -200,6 +216,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--timeline", type=int, metavar="N", help="N traced runs and the quiet estimate (module notes)")
     ap.add_argument("--before", metavar="SRC", help="with --timeline: alternate with the railvib in SRC")
+    ap.add_argument("--no-cli", action="store_true", help="leave out the command lines (the parts in process only)")
     args = ap.parse_args()
     if args.timeline:
         timeline(args.vehicle, args.timeline, args.before)
@@ -207,24 +224,25 @@ def main() -> None:
     print(f"railvib report {args.vehicle}; {machine()}")
     tmp = Path(tempfile.mkdtemp(prefix="railvib-bench-"))
     rows = {}
-    for label, extra in (("with figures", []), ("--no-figures", ["--no-figures"]),
-                         ("--skip design", ["--skip", "design"]),
-                         ("--skip design --no-figures", ["--skip", "design", "--no-figures"])):
+    for label, extra in (() if args.no_cli else (("with figures", []), ("--no-figures", ["--no-figures"]),
+                                                 ("--skip design", ["--skip", "design"]),
+                                                 ("--skip design --no-figures", ["--skip", "design", "--no-figures"]))):
         rows[label] = min(run_times(["report", args.vehicle, "-o", str(tmp / "out"), "--quiet", *extra], args.repeat))
-    print(f"{'command line (fresh process)':44s} {'best [s]':>9s}")
-    for label, t in rows.items():
-        print(f"  railvib report {label:28s} {t:9.2f}")
-    print(f"  of which the advisor (difference)            {rows['with figures'] - rows['--skip design']:9.2f}")
+    if rows:
+        print(f"{'command line (fresh process)':44s} {'best [s]':>9s}")
+        for label, t in rows.items():
+            print(f"  railvib report {label:28s} {t:9.2f}")
+        print(f"  of which the advisor (difference)            {rows['with figures'] - rows['--skip design']:9.2f}")
     print(f"imports the report needs (fresh interpreter)   {min(imports() for _ in range(args.repeat)):9.2f}")
-    print("in process, best of the repeats:")
-    for part, t in parts(args.vehicle, args.repeat).items():
-        print(f"  {part:44s} {t:9.2f}")
+    print(f"in process, best of the repeats:{'wall [s]':>21s} {'CPU [s]':>8s}")
+    for part, (t, c) in parts(args.vehicle, args.repeat).items():
+        print(f"  {part:44s} {t:9.2f} {c:8.2f}")
     each, serial, pool, write = figures(args.vehicle, args.repeat)
-    print(f"  {'data files (NetCDF + CSV) and index.html':44s} {write:9.2f}")
-    print(f"  {f'{len(each)} figures (advisor left out), one by one':44s} {serial:9.2f}")
+    print(f"  {'data files (NetCDF + CSV) and index.html':44s} {write[0]:9.2f} {write[1]:8.2f}")
+    print(f"  {f'{len(each)} figures (advisor left out), one by one':44s} {serial[0]:9.2f} {serial[1]:8.2f}")
     print(f"  {'the same figures, the report drawer':44s} {pool:9.2f}")
-    for fig_name, t in each.items():
-        print(f"    {fig_name:42s} {t:9.3f}")
+    for fig_name, (t, c) in each.items():
+        print(f"    {fig_name:42s} {t:9.3f} {c:8.3f}")
     print(f"load after: {machine()}")
 
 
