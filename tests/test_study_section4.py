@@ -252,3 +252,19 @@ def test_work_aside_gives_the_callers_values_and_falls_back_to_the_caller():
     with pytest.raises(ZeroDivisionError):  # an error of the work itself is the caller's error
         side.result(0)
     side.close()
+
+
+def test_work_aside_in_a_daemonic_process_runs_in_it():
+    # a pool or cluster worker may not fork children: the work is then done in the worker itself
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    with ctx.Pool(1) as pool:
+        assert pool.apply(_aside_in_worker) == (False, 42)
+
+
+def _aside_in_worker():
+    from railvib.fe.aside import Aside
+
+    side = Aside(lambda: 42)
+    return side.forked, side.result(0)

@@ -3,9 +3,11 @@
 Independent parts of a computation run on the second core while the caller goes on: a Craig–Bampton
 reduction's fixed-interface modes beside its constraint modes (:func:`railvib.fe.reduction.craig_bampton`),
 a study's full shell modes and cross-check vehicles beside the reduction and the sweep
-(:mod:`railvib.studies.section4`); :meth:`Aside.result` waits for the answer (pickled back through a pipe). Without a second core, a ``fork`` start method or with other
-threads running in the process (a fork copies their locks), or when the forked process fails in any way,
-the work runs in the caller when its result is asked for: the same functions, the same numbers.
+(:mod:`railvib.studies.section4`); :meth:`Aside.result` waits for the answer (pickled back through a
+pipe). Without a second core or a ``fork`` start method, with other threads running in the process (a
+fork copies their locks), in a daemonic process (a pool or cluster worker, which may have no children),
+or when the forked process fails in any way, the work runs in the caller when its result is asked for:
+the same functions, the same numbers.
 
 The forked process reports no progress and leaves the caller's progress bar alone; Ctrl-C ends it
 with the caller (its default signal handlers), and :meth:`Aside.close` ends one whose result was never
@@ -26,6 +28,13 @@ def _cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
         return os.cpu_count() or 1
+
+
+def _daemon() -> bool:
+    """Whether this is a daemonic process (a pool or cluster worker), which may not have children."""
+    import multiprocessing as mp
+
+    return bool(mp.current_process().daemon)
 
 
 def _fork_context():
@@ -61,7 +70,7 @@ class Aside:
         self.answer_cpu: dict[int, float] = {}
         self.asked_cpu: dict[int, float] = {}
         ctx = _fork_context()
-        if ctx is None or _cores() < 2 or threading.active_count() != 1:
+        if ctx is None or _cores() < 2 or threading.active_count() != 1 or _daemon():
             return
         import sys
 
@@ -71,7 +80,7 @@ class Aside:
         try:
             proc = ctx.Process(target=_child, args=(works, send), daemon=True)
             proc.start()
-        except OSError:  # no process to be had: the caller computes them
+        except (OSError, AssertionError):  # no process to be had: the caller computes them
             recv.close()
             send.close()
             return
