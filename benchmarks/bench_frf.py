@@ -1,9 +1,11 @@
 """Benchmark: MIMO frequency response against python-control (with and without slycot) and scipy.
 
-Run by hand: ``python benchmarks/bench_frf.py [--vehicle emu-trailer] [--nf 2000] [--rounds 20]``
-(default: the built-in vehicle emu-trailer, all its inputs, six outputs). The script asks for one BLAS
-thread (``OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=1`` unless set) before numpy loads, and prints the
-back-ends it found.
+Run by hand: ``python benchmarks/bench_frf.py [--vehicle emu-trailer] [--nf 2000] [--rounds 20]
+[--before SRC]`` (default: the built-in vehicle emu-trailer, all its inputs, six outputs). The script asks
+for one BLAS thread (``OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=1`` unless set) before numpy loads, and
+prints the back-ends it found. ``--before SRC`` (a ``src`` folder, e.g. ``git archive COMMIT src | tar
+-x -C /tmp/old``) adds that railvib's FRF modules (``analysis.eigen_memo``, ``modal_sum``,
+``frequency_response``) to the same rounds, on the same system.
 
 Peers, all on the same state-space model (``railvib.analysis.frequency_response._state_space``), in one
 process, timed in alternating rounds (the best wall and CPU time of ``--rounds``, so a busy machine
@@ -137,10 +139,34 @@ def backends() -> str:
     return ", ".join(found)
 
 
-def first_call(system, ins, outputs, freq):
+def first_call(system, ins, outputs, freq, memo=eigen_memo, frf=frf_array):
     """frf_array as on a system it has not seen: the remembered eigensolutions are cleared first."""
-    eigen_memo.clear()
-    return frf_array(system, ins, outputs, freq)
+    memo.clear()
+    return frf(system, ins, outputs, freq)
+
+
+def before_modules(src: str):
+    """``(eigen_memo, frequency_response)`` of the railvib in the folder ``src``, loaded beside this one:
+    its FRF modules import each other, everything else is this railvib's (the systems are shared)."""
+    import importlib.util
+
+    import railvib.analysis as package
+
+    folder = Path(src) / "railvib" / "analysis"
+    loaded = {}
+    saved = {name: getattr(package, name) for name in ("eigen_memo", "modal_sum")}
+    try:
+        for name in ("eigen_memo", "modal_sum", "frequency_response"):
+            spec = importlib.util.spec_from_file_location(f"before_{name}", folder / f"{name}.py")
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[spec.name] = module  # dataclasses look their module up
+            spec.loader.exec_module(module)  # its ``from railvib.analysis import ...`` finds the ones above
+            loaded[name] = module
+            setattr(package, name, module)
+    finally:
+        for name, module in saved.items():
+            setattr(package, name, module)
+    return loaded["eigen_memo"], loaded["frequency_response"]
 
 
 def main() -> None:
@@ -150,6 +176,7 @@ def main() -> None:
     ap.add_argument("--inputs", type=int, default=2, help="random chain: inputs")
     ap.add_argument("--nf", type=int, default=2000)
     ap.add_argument("--rounds", type=int, default=20)
+    ap.add_argument("--before", metavar="SRC", help="also time the FRF of the railvib in SRC (a src folder)")
     args = ap.parse_args()
 
     system, outputs, label, cols = model_from_args(args)
@@ -172,9 +199,14 @@ def main() -> None:
     first = "railvib frf_array (modal), first call on the system"
     again = "railvib frf_array (modal), eigensolution remembered"
     runs = {first: lambda: first_call(system, ins, outputs, freq),
-            again: lambda: frf_array(system, ins, outputs, freq),
-            "railvib frequency_response (Dataset)": lambda: frequency_response(system, ins, outputs, freq).H.values,
-            "railvib direct solves": lambda: frf_array(system, ins, outputs, freq, "direct"), **others}
+            again: lambda: frf_array(system, ins, outputs, freq)}
+    if args.before:
+        old_memo, old_fr = before_modules(args.before)
+        runs[f"{first} [before]"] = lambda: first_call(system, ins, outputs, freq, old_memo, old_fr.frf_array)
+        runs[f"{again} [before]"] = lambda: old_fr.frf_array(system, ins, outputs, freq)
+        print(f"[before]: the FRF modules of {args.before}")
+    runs |= {"railvib frequency_response (Dataset)": lambda: frequency_response(system, ins, outputs, freq).H.values,
+             "railvib direct solves": lambda: frf_array(system, ins, outputs, freq, "direct"), **others}
     best = {name: np.inf for name in runs}
     cpu = {name: np.inf for name in runs}
     result = {}
@@ -187,9 +219,9 @@ def main() -> None:
                 best[name] = min(best[name], time.perf_counter() - t0)
                 cpu[name] = min(cpu[name], time.process_time() - c0)
     print(f"ran: {', '.join(runs)}")
-    print(f"{'method':58s} {'wall [ms]':>10s} {'CPU [ms]':>9s} {'x first call':>13s} {'max dev. / peak':>16s}")
+    print(f"{'method':67s} {'wall [ms]':>10s} {'CPU [ms]':>9s} {'x first call':>13s} {'max dev. / peak':>16s}")
     for name in runs:
-        print(f"{name:58s} {1e3 * best[name]:10.2f} {1e3 * cpu[name]:9.2f} {cpu[name] / cpu[first]:13.1f} "
+        print(f"{name:67s} {1e3 * best[name]:10.2f} {1e3 * cpu[name]:9.2f} {cpu[name] / cpu[first]:13.1f} "
               f"{peak_rel(result[name], ref):16.2e}")
     for note in notes:
         print(note)
@@ -201,6 +233,9 @@ def main() -> None:
         for what, t in (("wall", best), ("CPU", cpu)):
             print(f"{what} time: railvib frf_array is {t[peer] / t[first]:.1f} x faster than {peer} on its first "
                   f"call on the system, {t[peer] / t[again]:.1f} x with the eigensolution remembered, in this run")
+            if args.before:
+                print(f"{what} time, [before]: {t[peer] / t[first + ' [before]']:.1f} x on a first call, "
+                      f"{t[peer] / t[again + ' [before]']:.1f} x remembered")
 
 
 if __name__ == "__main__":

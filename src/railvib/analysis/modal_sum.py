@@ -120,13 +120,14 @@ def _denominators(lk: np.ndarray) -> np.ndarray:
     return den
 
 
-def _powers(omega: np.ndarray) -> np.ndarray:
-    """``[1; iω; −ω²]`` (3 × 2nf), real and imaginary parts interleaved as a complex array's real view."""
-    pw = np.zeros((3, omega.size, 2))
-    pw[0, :, 0] = 1.0
-    pw[1, :, 1] = omega
-    np.multiply(omega, -omega, out=pw[2, :, 0])
-    return pw.reshape(3, 2 * omega.size)
+def _powers(iw: np.ndarray) -> np.ndarray:
+    """``[1; iω; −ω²]`` (3 × 2nf) from ``iω``: real and imaginary parts interleaved, a complex array's
+    real view (``iω · iω`` is ``−ω²`` exactly, with a zero imaginary part)."""
+    pw = np.empty((3, iw.size), complex)
+    pw[0] = 1.0
+    pw[1] = iw
+    np.multiply(iw, iw, out=pw[2])
+    return pw.view(float)
 
 
 def evaluate(ops: tuple, omega: np.ndarray) -> np.ndarray:
@@ -141,14 +142,14 @@ def evaluate(ops: tuple, omega: np.ndarray) -> np.ndarray:
     hv = h.view(float)
     step = max(1, min(nf, max(64, _BLOCK_BYTES // (16 * (kk + p * nm)))))
     zstep = step * max(1, _Z_BYTES // (16 * nk * step))
-    g = np.zeros((kk, step), complex)
+    g = np.empty((kk, step), complex)  # every row is written before it is read, in each block
     gv = g.view(float)
     g[2 * nk] = 1.0
     z = np.empty((nk, min(nf, zstep)), complex)
     iw = 1j * omega
     for zstart in range(0, nf, zstep):
         zstop = min(nf, zstart + zstep)
-        np.matmul(den, _powers(omega[zstart:zstop]), out=z.view(float)[:, :2 * (zstop - zstart)])  # 1/g
+        np.matmul(den, _powers(iw[zstart:zstop]), out=z.view(float)[:, :2 * (zstop - zstart)])  # 1/g
         for start in range(zstart, zstop, step):
             stop = min(zstop, start + step)
             n = stop - start
