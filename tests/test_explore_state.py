@@ -259,6 +259,13 @@ def test_page_keeps_the_last_good_design_and_shows_the_message(tmp_path):
     row = ex._rows[K]
     row.slider.value = np.log10(1.5e6)  # as a slider drag
     assert ex.wait(60) and ex.design.changes == {K: 1.5e6} and row.field.value == "1.5e+06"
+    # magnitude and phase (drawn once the slider rests) are those of the design now shown
+    r = responses(ex.design.spec, "transformer")
+    for plot, curves in ((ex.frf_plot, r.frf), (ex.tr_plot, r.transmissibility)):
+        for c, h in curves.items():
+            np.testing.assert_allclose(plot.magnitude.source.data[c], np.abs(h), rtol=1e-12)
+            np.testing.assert_allclose(plot.phase.source.data[c], np.angle(h, deg=True), rtol=1e-12, atol=1e-9)
+    assert "transformer bounce" in ex.modes_view.object and "1.5e+06" in ex.changed_view.object
     before = ex.frf_plot.magnitude.source.data["unit"]
     ex._rows["equipment.transformer.mass"].field.value = "-500"
     assert ex.error.object.startswith("railvib: error: equipment") and "must be &gt; 0" in ex.error.object

@@ -76,6 +76,7 @@ class Explorer:
         self._shown_changes: set[str] = set()
         self._pin_cache: dict[tuple[int, str | None], Responses] = {}
         self._plot_kind: tuple | None = None
+        self._phases: tuple = (None, None, (), None)  # (request, responses, pins, pins key) of the phase figures
         self.worker = Latest(self._work, self._done)
         self.checker = Latest(self._check, self._checked)
         self._checks_proc: checker.CheckProcess | None = None
@@ -378,11 +379,12 @@ class Explorer:
         who = resp.source or "track input"
         self.frf_plot.magnitude.fig.title.text = (f"{spec.name}: accelerance to a force on {who}" if resp.source
                                                   else f"{spec.name}: floor response to the front wheelset")
-        self.frf_plot.set(FRF_FREQ, resp.frf, bending, [(lab, r.frf) for lab, r in pinned], pins_key)
+        self.frf_plot.set(FRF_FREQ, resp.frf, bending, [(lab, r.frf) for lab, r in pinned], pins_key, phase=False)
         if self.tr_plot:
             self.tr_plot.magnitude.fig.title.text = f"{who}: transmissibility to the carbody"
             self.tr_plot.set(FRF_FREQ, resp.transmissibility, bending, [(lab, r.transmissibility) for lab, r in pinned],
-                             pins_key)
+                             pins_key, phase=False)
+        self._phases = (generation, resp, pinned, pins_key)  # drawn with the checks, once the slider rests
         if self.unb_plot:
             u = resp.unbalance_kgm
             self.unb_plot.curves.fig.title.text = (f"{who}: steady unbalance response, U = {u:g} kg m" if math.isfinite(u) else
@@ -395,11 +397,24 @@ class Explorer:
             for i, (lab, pin) in enumerate((p.label, p) for p in self.design.pins) for c in [pin_colour(i)])
         # the status keeps saying "computing" until the checks are shown (one text less to send per move)
 
+    def _show_phases(self, generation: int) -> None:
+        """The phase figures of request ``generation``: drawn when the slider rests, so a drag redraws two
+        figures (the magnitudes) instead of four."""
+        shown, resp, pinned, pins_key = self._phases
+        if shown != generation:
+            return
+        bending = [f for _, f in resp.carbody_modes]
+        self.frf_plot.set_phase(FRF_FREQ, resp.frf, bending, [(lab, r.frf) for lab, r in pinned], pins_key)
+        if self.tr_plot:
+            self.tr_plot.set_phase(FRF_FREQ, resp.transmissibility, bending,
+                                   [(lab, r.transmissibility) for lab, r in pinned], pins_key)
+
     def _show_checks(self, generation: int, resp: Responses | None, result: Checks | None,
                      error: BaseException | None) -> None:
         busy = generation != self._generation  # a newer design was asked for: its results will follow
         self._computing(generation)
         if not busy:
+            self._show_phases(generation)
             self._show_tables(resp)
         if error is not None:
             self._show_error(error)

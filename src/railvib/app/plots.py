@@ -134,13 +134,25 @@ class CurvePlot:
         self.figures = (self.magnitude.fig, phase)
         self._pins_key, self._pins_mag, self._pins_deg = object(), [], []
 
-    def set(self, freq: np.ndarray, curves: dict[str, np.ndarray], marks: Sequence[float] = (),
-            pins: Sequence[tuple[str, dict[str, np.ndarray]]] = (), pins_key=None) -> None:
+    def _pins_for(self, pins, pins_key) -> None:
         if pins_key is None or pins_key != self._pins_key:
             self._pins_key = pins_key
             self._pins_mag = [(lab, {c: np.abs(h) for c, h in p.items()}) for lab, p in pins]
             self._pins_deg = [(lab, {c: np.angle(h, deg=True) for c, h in p.items()}) for lab, p in pins]
+
+    def set(self, freq: np.ndarray, curves: dict[str, np.ndarray], marks: Sequence[float] = (),
+            pins: Sequence[tuple[str, dict[str, np.ndarray]]] = (), pins_key=None, phase: bool = True) -> None:
+        """Show the magnitude of ``curves`` (complex, over ``freq``), and their phase unless ``phase`` is
+        False (:meth:`set_phase` then shows it later)."""
+        self._pins_for(pins, pins_key)
         self.magnitude.set(freq, {c: np.abs(h) for c, h in curves.items()}, marks, self._pins_mag, pins_key)
+        if phase:
+            self.set_phase(freq, curves, marks, pins, pins_key)
+
+    def set_phase(self, freq: np.ndarray, curves: dict[str, np.ndarray], marks: Sequence[float] = (),
+                  pins: Sequence[tuple[str, dict[str, np.ndarray]]] = (), pins_key=None) -> None:
+        """Show the phase of ``curves``."""
+        self._pins_for(pins, pins_key)
         self.phase.set(freq, {c: np.angle(h, deg=True) for c, h in curves.items()}, marks, self._pins_deg, pins_key)
 
 
