@@ -355,3 +355,17 @@ def test_the_advisor_section_computed_aside_fails_whole(tmp_path, monkeypatch):
         sections = build.build_sections(load_vehicle("paper-500kg"), skip=("ride",), drawer=drawer)
         build.write_report(sections, out, "t", figures=False, drawer=drawer)
     assert [s.key for s in sections][-1] == "design" and "<p>fine</p>" in (out / "index.html").read_text()
+
+
+def test_no_fork_in_a_daemonic_process(monkeypatch):
+    import multiprocessing as mp
+    import os
+
+    from railvib.report.figures import FigureDrawer
+
+    monkeypatch.setattr(mp.current_process(), "daemon", True, raising=False)
+    with FigureDrawer() as d:  # a pool's worker may have no children: the work runs here
+        assert d.compute(os.getpid, "pid")() == os.getpid()
+        d.add(dict(list(_small_sections(4)[0].figures.items()) + list(_small_sections(4)[1].figures.items())))
+        d.start()
+        assert d._procs == []

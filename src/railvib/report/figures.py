@@ -10,8 +10,9 @@ Policy (:class:`FigureDrawer`): ``start()`` forks one worker while the parent go
 (the report calls it before its optional sections: ride, design advisor, 3D section); ``finish()`` lets
 the parent draw the jobs left, beside a worker, forking one more only where at least
 :data:`MIN_POOL_JOBS` jobs are left and none is running. Drawn in the parent alone, without forking: fewer
-than :data:`MIN_POOL_JOBS` figures, one core, no ``fork`` start method, or other threads running in the
-process (a fork copies their locks; the explorer exports reports from a worker thread).
+than :data:`MIN_POOL_JOBS` figures, one core, no ``fork`` start method, other threads running in the
+process (a fork copies their locks; the explorer exports reports from a worker thread), or in a daemonic
+process (a pool's worker).
 
 A failure in a worker is an :class:`~railvib.errors.AnalysisError` naming the figure, the exception and
 where it was raised (or the worker's exit code where it died); the report then writes nothing.
@@ -60,6 +61,14 @@ def _fork_context():
         return mp.get_context("fork")
     except ValueError:  # no fork on this platform
         return None
+
+
+def _forkable() -> bool:
+    """A process may be forked here: no other thread runs (a fork copies their locks), the platform forks,
+    and this process is not a daemonic one (a pool's or cluster's worker may have no children)."""
+    import multiprocessing as mp
+
+    return threading.active_count() == 1 and not mp.current_process().daemon and _fork_context() is not None
 
 
 def draw(build: Callable[[], object], path: Path) -> None:
@@ -126,7 +135,7 @@ class FigureDrawer:
 
     # -- workers -----------------------------------------------------------------------------------
     def _can_fork(self) -> bool:
-        return self._parallel and threading.active_count() == 1 and _fork_context() is not None
+        return self._parallel and _forkable()
 
     def _claim(self, limit: int) -> int | None:
         """The next job below ``limit`` nobody has taken (it is now taken), or None."""
@@ -250,7 +259,7 @@ class FigureDrawer:
         process). Returns a callable that waits for it and returns its value (pickled back through the
         private folder), or raises the exception it raised (:class:`AnalysisError` naming ``what`` if the
         process died)."""
-        if not (cores() > 1 and threading.active_count() == 1 and _fork_context() is not None):
+        if not (cores() > 1 and _forkable()):
             value = work()
             return lambda: value
         import pickle
