@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import railvib.analysis.frequency_response as fr
+from railvib.analysis import eigen_memo
 from railvib.analysis.frequency_response import frequency_response, modal_form
 from railvib.core.system import Input, LinearSystem, Output, OutputSet
 from railvib.errors import AnalysisError, ModelError
@@ -228,3 +229,84 @@ def test_modal_form_eigenvalues_match_damped_sdof():
     wn = np.sqrt(k / m)
     expected = wn * (-zeta + 1j * np.sqrt(1 - zeta**2))
     np.testing.assert_allclose(np.sort_complex(form.lam), np.sort_complex([expected, expected.conj()]), rtol=1e-12)
+
+
+# ---------------------------------------------------------------- the modal check
+
+
+@pytest.mark.parametrize("zeta", [1.0, 1.0 + 1e-12, 1.0 - 1e-12, 1.0 + 1e-9])
+def test_critically_and_nearly_critically_damped_oscillator(zeta):
+    # ζ = 1 is a defective double pole: the eigenvectors are nearly parallel, the modal sum loses
+    # digits, and either the condition number or the check at the resonance sends it to direct solves
+    m, k = 10.0, 4e4
+    s = sdof_force(m, k, zeta)
+    out = OutputSet.stack([s.dof_output("mass0.z"), s.dof_output("mass0.z", "acceleration")])
+    f = np.geomspace(0.1, 300.0, 400)
+    w = 2 * np.pi * f
+    x = 1 / (k - w**2 * m + 1j * w * 2 * zeta * np.sqrt(k * m))
+    ds = frequency_response(s, None, out, f)
+    assert modal_form(s, out).condition > 1e4  # nearly defective, and the estimate says so
+    if ds.attrs["method"] == "modal":
+        assert ds.attrs["modal_check_discrepancy"] <= fr.MODAL_RTOL
+    else:
+        assert "fallback" in ds.attrs
+    assert peak_rel(ds.H.values, np.stack([x, -(w**2) * x])[:, None, :]) < 2 * fr.MODAL_RTOL
+
+
+def test_a_wrong_modal_sum_falls_back_to_direct_solves(monkeypatch):
+    s = network(8, 3)
+    out = mixed_outputs(s)
+    f = np.geomspace(0.05, 300.0, 400)
+    ref = frequency_response(s, None, out, f, "direct").H.values
+    right = fr.modal_sum.weights
+
+    def residues_off(lk, lx, ly, zr, zi, d, e):
+        return right(lk, lx * (1 + 1e-4), ly, zr, zi, d, e)
+
+    monkeypatch.setattr(fr.modal_sum, "weights", residues_off)
+    eigen_memo.clear()
+    ds = frequency_response(s, None, out, f)
+    assert ds.attrs["method"] == "direct" and "differ" in ds.attrs["fallback"]
+    np.testing.assert_array_equal(ds.H.values, ref)
+    # a pole off by 1e-6 of its value moves the response at its resonance by ~1e-6 times its
+    # quality factor: the check samples the resonances, so no wrong sum is returned
+    for pole in range(s.n):
+        def pole_off(lk, lx, ly, zr, zi, d, e, pole=pole):
+            lk = lk.copy()
+            lk[pole] *= 1 + 1e-6
+            return right(lk, lx, ly, zr, zi, d, e)
+
+        monkeypatch.setattr(fr.modal_sum, "weights", pole_off)
+        eigen_memo.clear()
+        ds = frequency_response(s, None, out, f)
+        assert ds.attrs["method"] == "direct" or peak_rel(ds.H.values, ref) <= fr.MODAL_RTOL
+    eigen_memo.clear()
+
+
+def test_a_grid_in_any_order():
+    s = network(10, 1)
+    out = mixed_outputs(s)
+    f = np.geomspace(0.05, 300.0, 400)
+    shuffled = np.random.default_rng(3).permutation(f.size)
+    ds = frequency_response(s, None, out, f[shuffled])
+    assert ds.attrs["method"] == "modal"
+    np.testing.assert_allclose(ds.H.values, frequency_response(s, None, out, f).H.values[..., shuffled],
+                               rtol=0, atol=1e-12 * np.abs(ds.H.values).max())
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_modal_factors_from_the_real_eigenvectors(symmetric):
+    s = network(12, 4)
+    if not symmetric:
+        g = np.random.default_rng(5).normal(size=(12, 12)) * 1e3  # gyroscopic damping, circulatory stiffness
+        s = _system(s.m, s.c + (g - g.T), s.k + g, s.b0, s.b1, s.inputs)
+    form = modal_form(s, mixed_outputs(s))
+    assert form.basis == ("undamped modes" if symmetric else "state space")
+    np.testing.assert_allclose(form.a @ form.vectors, form.vectors * form.lam, atol=1e-9 * np.abs(form.a).max())
+    np.testing.assert_allclose(form.vectors @ form.right, form.b, atol=1e-12 * np.abs(form.b).max())
+    np.testing.assert_allclose(form.left, form.c @ form.vectors, rtol=1e-14, atol=0)
+    # the condition estimate of the real eigenvectors [Re v, Im v] tracks the complex ones' to a
+    # factor √2 (2-norm) and n (1-norm estimate)
+    exact = np.linalg.cond(form.vectors)
+    n = form.lam.size
+    assert exact / (2 * n) <= form.condition <= 2 * n * exact

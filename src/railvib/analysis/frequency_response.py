@@ -276,21 +276,32 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
     pair = wi[keep] > 0
     nxt = keep + pair
     lx, ly, zr, zi = lv[:, keep], lv[:, nxt] * pair, z[keep], z[nxt] * pair[:, None]
-    lmax = np.hypot(lx, ly).max(axis=1)
-    rmax = (np.hypot(zr, zi) * (1.0 - 0.5 * pair)[:, None]).max(axis=0)
-    return (basis, cond, *_check_scale(wr, wi, lmax, rmax),
-            *modal_sum.weights(wr[keep] + 1j * wi[keep], lx, ly, zr, zi, d, e))
+    lk = wr[keep] + 1j * wi[keep]
+    return (basis, cond, *_check_scale(wr, wi, lk, np.hypot(lx, ly), np.hypot(zr, zi) * (1.0 - 0.5 * pair)[:, None]),
+            *modal_sum.weights(lk, lx, ly, zr, zi, d, e))
 
 
-def _check_scale(wr: np.ndarray, wi: np.ndarray, lmax: np.ndarray, rmax: np.ndarray) -> tuple:
-    """What :func:`_modal_discrepancy` needs of the modes: ``MODAL_ZERO max_k |L_ik| max_k |R_kj|``
-    (p × m) and its largest value at any frequency (with ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``),
-    ``Re λ`` and ``Im λ`` of every mode, and the frequencies ``Im λ`` and ``|λ|`` (where a mode's
-    response peaks)."""
-    limit0 = MODAL_ZERO * np.outer(lmax, rmax)
+def _check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray, rmag: np.ndarray) -> tuple:
+    """What :func:`_modal_discrepancy` needs of the modes (λ = ``wr + i wi``, the kept poles ``lk`` and
+    their ``|L_ik|`` (p × K) and ``|R_kj|`` (K × m)).
+
+    ``MODAL_ZERO max_k |L_ik| max_k |R_kj|`` (p × m) and its largest value at any frequency (with
+    ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``); ``Re λ`` and ``Im λ`` of every mode; the frequencies
+    ``Im λ`` and ``|λ|`` (where a mode's response peaks); and the kept poles' ``Im λ``, the most
+    sensitive first: the largest share, over the pairs, of a pole's resonance ``|r_k| / |Re λ_k|`` in
+    the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
+    of λ moves the response at the resonance).
+    """
+    limit0 = MODAL_ZERO * np.outer(lmag.max(axis=1), rmag.max(axis=0))
     decay = np.abs(wr)
     reach_max = (1.0 / decay).sum() if decay.all() else math.inf  # infinite with an undamped mode
-    return limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)])
+    decay = np.maximum(np.abs(lk.real), 1e-12 * np.abs(lk) + _TINY)
+    resonance = lmag.T[:, :, None] * rmag[:, None, :] / decay[:, None, None]
+    top = resonance.max(axis=0)
+    share = np.divide(resonance, top, out=np.zeros_like(resonance), where=top > 0).max(axis=(1, 2))
+    sensitivity = share * np.abs(lk) / decay  # a relative error of λ, times the quality factor
+    return (limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)]),
+            lk.imag[np.argsort(-sensitivity, kind="stable")])
 
 
 def _real_modes(a: np.ndarray) -> tuple:
@@ -439,11 +450,11 @@ def _modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float,
     symmetric vehicle's vertical output and lateral input) and both methods return rounding noise.
     Those pairs are left out of the discrepancy.
     """
-    limit0, limit_max, lam_re, lam_im, targets = scale
-    idx = _check_indices(omega.size)
+    limit0, limit_max, lam_re, lam_im, targets, resonances = scale
+    idx, sub = _check_points(omega, targets, resonances)
     k = idx.size
     h_ref = _check_solves(system, out, cols, omega[idx])
-    sampled = h_modal[..., _sampled(omega, targets, idx)]  # the check frequencies first
+    sampled = h_modal[..., sub]  # the check frequencies first
     peak = np.abs(sampled).max(axis=-1)
     diff = np.abs(sampled[..., :k] - h_ref).max(axis=-1)
     zero = None
@@ -461,24 +472,41 @@ def _modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float,
     return rel, (np.zeros(peak.shape, bool) if zero is None else zero)
 
 
-@functools.lru_cache(maxsize=16)
-def _check_indices(nf: int) -> np.ndarray:
-    """The check frequencies' indices: ``_N_CHECK`` evenly spaced over the grid, its ends included."""
-    idx = np.unique(np.linspace(0, nf - 1, min(_N_CHECK, nf)).round().astype(int))
-    idx.flags.writeable = False
-    return idx
+def _check_points(omega: np.ndarray, targets: np.ndarray, resonances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The check frequencies' indices and those of the peak's samples (the check frequencies first).
 
-
-def _sampled(omega: np.ndarray, targets: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``idx`` and the indices of the grid frequencies on either side of each of ``targets`` (a grid
-    in any order)."""
-    order = None
-    if omega.size > 1 and not (omega[1:] >= omega[:-1]).all():
+    The check frequencies are the grid's first and last and the grid frequencies nearest the
+    ``resonances`` (the most important first) inside the grid, ``_N_CHECK`` in all, topped up with
+    evenly spaced ones: a modal sum is most sensitive to its poles at their resonances, where a pole
+    off by 1e-6 of its value moves the response by a thousand times more than far from it. The
+    samples of the peak are the two grid frequencies on either side of each of ``targets``. The grid
+    may be in any order.
+    """
+    nf = omega.size
+    order, om = None, omega
+    if nf > 1 and not (omega[1:] >= omega[:-1]).all():
         order = np.argsort(omega)
-        omega = omega[order]
-    i = np.searchsorted(omega, targets)
-    near = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, omega.size - 1)])
-    return np.concatenate([idx, near if order is None else order[near]])
+        om = omega[order]
+    i = np.searchsorted(om, targets)
+    near = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, nf - 1)])
+    if nf <= _N_CHECK:
+        idx = np.arange(nf)
+    else:
+        inside = resonances[(resonances >= om[0]) & (resonances <= om[-1])]
+        j = np.minimum(np.searchsorted(om, inside), nf - 1)
+        j -= (inside - om[np.maximum(j - 1, 0)]) < (om[j] - inside)  # the nearer neighbour
+        chosen = [0, nf - 1]
+        for jj in (j if order is None else order[j]).tolist():
+            if len(chosen) == _N_CHECK:
+                break
+            if jj not in chosen:
+                chosen.append(jj)
+        if len(chosen) < _N_CHECK:
+            for jj in np.linspace(0, nf - 1, _N_CHECK).round().astype(int).tolist():
+                if len(chosen) < _N_CHECK and jj not in chosen:
+                    chosen.append(jj)
+        idx = np.array(chosen)
+    return idx, np.concatenate([idx, near if order is None else order[near]])
 
 
 def _check_solves(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.ndarray) -> np.ndarray:
@@ -556,7 +584,7 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
         # (other frequencies) costs only the sum and its check
         basis, condition, *ops = eigen_memo.memo("modal sum operands", _modal_key(system, outputs, cols),
                                                 lambda: _modal_operands(system, outputs, cols))
-        scale, ops = ops[:5], ops[5:]
+        scale, ops = ops[:6], ops[6:]
         attrs.update(modal_basis=basis, eigenvector_condition=condition)
         if not condition <= MODAL_MAX_CONDITION:
             attrs["fallback"] = (f"eigenvector condition number {condition:.3g} > {MODAL_MAX_CONDITION:.0e}; "
