@@ -23,13 +23,17 @@ Two methods give the same ``H``:
     damping, which is what keeps the accuracy of a large model (diagonalising the raw state matrix
     of an FE model lost digits). Non-symmetric systems diagonalise the balanced state matrix.
 
-    The modal result is checked: when the normalised eigenvector matrix has a condition number
-    above ``MODAL_MAX_CONDITION`` (near-defective modes: critical damping, undamped rigid-body
-    modes), or when a direct solve at a few check frequencies differs by more than ``MODAL_RTOL``
-    of the peak ``|H|``, the function falls back to ``"direct"`` and says so in ``attrs``. A pair whose
-    input does not reach its output (a symmetric vehicle's vertical output and lateral input) is
-    rounding noise in both methods: below ``MODAL_ZERO`` of what its modes could give, it is returned
-    as 0.0 and left out of the check (``attrs["modal_zero_pairs"]`` counts them).
+    The residues come from LAPACK's real eigenvectors (a conjugate pair's ``x ± iy`` is two real
+    columns) and one real LU factorisation, which also gives the condition estimate.
+
+    The modal result is checked: when the eigenvector matrix has a condition number above
+    ``MODAL_MAX_CONDITION`` (near-defective modes: critical damping, undamped rigid-body modes), or
+    when direct solves at six check frequencies (the grid's ends and the resonances the sum is most
+    sensitive to) differ by more than ``MODAL_RTOL`` of the peak ``|H|`` (sampled where the modes
+    peak), the function falls back to ``"direct"`` and says so in ``attrs``. A pair whose input does
+    not reach its output (a symmetric vehicle's vertical output and lateral input) is rounding noise
+    in both methods: below ``MODAL_ZERO`` of what its modes could give, it is returned as 0.0 and left
+    out of the check (``attrs["modal_zero_pairs"]`` counts them).
 
 Internal states (Maxwell branches, see :mod:`railvib.core.system`) are a first-order part of the
 state: ``"direct"`` solves the augmented ``Z(ω)`` (the branch rows are ``k + iωc`` on the stroke, which
@@ -69,7 +73,8 @@ from railvib.errors import AnalysisError, ModelError
 __all__ = ["MODAL_MAX_CONDITION", "MODAL_RTOL", "MODAL_ZERO", "ModalForm", "frequency_response", "frf_array", "modal_form"]
 
 MODAL_MAX_CONDITION = 1e8
-"""Largest condition number of the (column-normalised) eigenvector matrix the modal method accepts."""
+"""Largest condition number of the (column-normalised) eigenvector matrix the modal method accepts
+(LAPACK's 1-norm estimate for the real matrix ``[Re v, Im v]``, see :func:`_condition`)."""
 
 MODAL_RTOL = 1e-8
 """Largest discrepancy, relative to the peak ``|H|``, between modal and direct at the check frequencies."""
