@@ -302,8 +302,7 @@ def _check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarra
     reach_max = (1.0 / decay).sum() if decay.all() else math.inf  # infinite with an undamped mode
     decay = np.maximum(np.abs(lk.real), 1e-12 * np.abs(lk) + _TINY)
     resonance = lmag.T[:, :, None] * rmag[:, None, :] / decay[:, None, None]
-    top = resonance.max(axis=0)
-    share = np.divide(resonance, top, out=np.zeros_like(resonance), where=top > 0).max(axis=(1, 2))
+    share = (resonance / np.maximum(resonance.max(axis=0), _TINY)).reshape(lk.size, -1).max(axis=1)
     sensitivity = share * np.abs(lk) / decay  # a relative error of λ, times the quality factor
     return (limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)]),
             lk.imag[np.argsort(-sensitivity, kind="stable")])
