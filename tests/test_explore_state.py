@@ -248,6 +248,31 @@ def test_worker_runs_one_at_a_time_and_skips_to_the_latest():
     assert quiet == [("rest", True), ("drag", False), ("newest", True)]
 
 
+def test_checks_process_gives_this_process_checks_and_stops_for_a_newer_design():
+    """A served page's checks run in a spawned process: the same warnings, deflections and ride as here; a
+    newer design asked for stops them; their errors come back as the same exception."""
+    from railvib.app.checker import CheckProcess
+
+    spec = rv.with_values(rv.load_vehicle("emu-trailer"), {K: 1.5e6})
+    here = checks(spec, rv.modes(rv.system(spec)), "german-low", 300.0, "transformer")
+    proc = CheckProcess()
+    try:
+        there = proc.run(1, spec, "german-low", 300.0, "transformer")
+        assert there.warnings == here.warnings and any("static deflection" in w for w in there.warnings)
+        assert [m.element for m in there.mounts] == [m.element for m in here.mounts]
+        np.testing.assert_allclose([m.deflection for m in there.mounts], [m.deflection for m in here.mounts],
+                                   rtol=1e-12)
+        assert [r[:2] + r[3:] for r in there.ride] == [r[:2] + r[3:] for r in here.ride]
+        np.testing.assert_allclose([r[2] for r in there.ride], [r[2] for r in here.ride], rtol=1e-12)
+        proc.newest(3)
+        assert proc.run(2, spec, "german-low", 300.0, "transformer") is None  # design 3 was asked for since
+        with pytest.raises(SpecError, match="not a known spectrum"):
+            proc.run(3, spec, "no-such-track", 300.0, "transformer")
+    finally:
+        proc.close()
+    assert not proc._proc.is_alive()
+
+
 # ---- the page, served nowhere --------------------------------------------------------------------------
 def test_page_keeps_the_last_good_design_and_shows_the_message(tmp_path):
     pytest.importorskip("panel")

@@ -46,7 +46,7 @@ def _serve(conn, newest) -> None:
         except (EOFError, OSError):  # the server has gone
             return
         try:
-            stop = (lambda g=generation: newest.value != g)
+            stop = (lambda g=generation: newest.value > g)  # a newer design was asked for
             result = ("ok", None if stop() else checks(spec, modal_analysis(_system(spec)), track, speed, unit,
                                                        stop=stop))
         except Exception as exc:  # noqa: BLE001 (sent back: the page shows its one line)

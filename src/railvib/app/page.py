@@ -344,7 +344,10 @@ class Explorer:
         if not self._rested(generation, CHECKS_AFTER_S if self.doc is not None else 0.0):
             return None
         if self._checks_proc is not None:
-            return self._checks_proc.run(generation, spec, track, speed, resp.source)
+            try:
+                return self._checks_proc.run(generation, spec, track, speed, resp.source)
+            except (EOFError, OSError):  # the process has gone: this thread computes from now on
+                self._checks_proc = None
         return checks(spec, resp.modes, track, speed, resp.source, stop=lambda: self._generation != generation)
 
     def _checked(self, job, result: Checks | None, error: BaseException | None) -> None:
