@@ -338,23 +338,28 @@ def test_work_computed_aside_returns_its_value_or_its_error():
 
 def test_the_advisor_section_computed_aside_fails_whole(tmp_path, monkeypatch):
     # the design section runs in its own process where one can be forked (monkeypatched code is inherited)
+    import os
+
     from railvib.report import build, design
     from railvib.report.figures import FigureDrawer
 
-    def broken(spec, **kwargs):
+    def broken(spec, unit, **kwargs):
         raise RuntimeError("advisor broke")
 
-    monkeypatch.setattr(design, "section", broken)
+    monkeypatch.setattr(design, "advice", broken)
     out = tmp_path / "r"
     with pytest.raises(RuntimeError, match="advisor broke"), FigureDrawer(enabled=False) as drawer:
         sections = build.build_sections(load_vehicle("paper-500kg"), skip=("ride",), drawer=drawer)
         build.write_report(sections, out, "t", figures=False, drawer=drawer)
     assert not out.exists() and not any(p.name.startswith(".r") for p in tmp_path.iterdir())
-    monkeypatch.setattr(design, "section", lambda spec, **kw: Section("design", "Advisor", ("<p>fine</p>",)))
+    monkeypatch.setattr(design, "advice", lambda spec, unit, **kw: f"{unit} not treated in pid {os.getpid()}")
     with FigureDrawer(enabled=False) as drawer:
         sections = build.build_sections(load_vehicle("paper-500kg"), skip=("ride",), drawer=drawer)
         build.write_report(sections, out, "t", figures=False, drawer=drawer)
-    assert [s.key for s in sections][-1] == "design" and "<p>fine</p>" in (out / "index.html").read_text()
+    assert [s.key for s in sections][-1] == "design"
+    (warning,) = sections[-1].warnings  # the unit's answer, from wherever it was computed, in its section
+    assert warning.startswith("design advisor, unit unit: unit not treated in pid") and warning in (
+        out / "index.html").read_text()
 
 
 def test_no_fork_in_a_daemonic_process(monkeypatch):

@@ -92,11 +92,15 @@ def build_sections(spec, skip: Sequence[str] = (), plane: str | None = None, set
               "ride": {"track": settings.track, "speeds": settings.speeds},
               "vehicle3d": {"track": settings.track, "settings": settings}}
     # the advisor (the longest part, and independent of the others) runs in a process of its own from
-    # the start, where one can be forked; the figures are then drawn in a worker beside it
-    pending = {}
+    # the start, where one can be forked; the figures are then drawn in a worker beside it, and the
+    # single-stage units beside a two-stage one are advised here meanwhile
+    pending, quick = {}, ()
     if drawer is not None and "design" in optional:
-        pending["design"] = drawer.compute(lambda: _optional("design").section(spec, **extras["design"]),
-                                           "the design advisor's section")
+        design = _optional("design")
+        quick = design.quick_units(spec)  # advised here, once the figures are handed to a worker
+        aside = [eq.name for eq in spec.equipment if eq.name not in quick]
+        pending["design"] = drawer.compute(lambda: {n: design.advice(spec, n, **extras["design"]) for n in aside},
+                                           "the design advisor")
     # the model's system and modes, computed once: the vehicle's sections and the 3D section share them
     from railvib.analysis.modes import modal_analysis
     from railvib.models.build import system as build_system
@@ -133,8 +137,10 @@ def build_sections(spec, skip: Sequence[str] = (), plane: str | None = None, set
     if pending:
         drawer.preload()  # matplotlib once, for the worker and for the advisor's figures drawn here
         drawer.start()  # the figures so far, drawn while the advisor's process ends
-    for name, wait in pending.items():
-        done[name] = wait()
+        design = _optional("design")
+        advised = {n: design.advice(spec, n, **extras["design"]) for n in quick}
+        advised.update(pending.pop("design")())
+        done["design"] = design.section(spec, **extras["design"], advised=advised)
         queue()
         bar.update()
     bar.close()

@@ -10,25 +10,53 @@ from railvib.spec.vehicle import VehicleSpec
 OBJECTIVE = "carbody"
 
 
-def section(spec: VehicleSpec, max_static_deflection: float | None = None, plane: str | None = None) -> Section:
+def _limit(max_static_deflection: float | None) -> float:
+    from railvib.design.advisor import DEFAULT_MAX_STATIC_DEFLECTION
+
+    return DEFAULT_MAX_STATIC_DEFLECTION if max_static_deflection is None else max_static_deflection
+
+
+def advice(spec: VehicleSpec, unit: str, max_static_deflection: float | None = None, plane: str | None = None):
+    """The advisor's :class:`~railvib.design.recommendation.Recommendation` for ``unit`` (objective
+    ``carbody``, the unit's rotor orders 1-4 avoided), or the one-line reason it cannot treat the unit."""
+    from railvib.design.advisor import advise
+    from railvib.errors import RailvibError
+
+    eq = spec.unit(unit)
+    # a unit's own rotor orders are excitation frequencies its suspension must stay clear of
+    avoid = [n * eq.running_frequency for n in (1, 2, 3, 4)] if eq.running_frequency else []
+    try:
+        return advise(spec, unit, objective=OBJECTIVE, max_static_deflection=_limit(max_static_deflection),
+                      avoid_hz=avoid, plane=plane)
+    except RailvibError as exc:
+        return exc.message
+
+
+def quick_units(spec: VehicleSpec) -> tuple[str, ...]:
+    """The single-stage units of a vehicle that also has a two-stage one: their search (two variables)
+    takes a fraction of a two-stage unit's (four), so the report advises them beside it, in its own
+    process (:func:`railvib.report.build.build_sections`)."""
+    if all(eq.frame is None for eq in spec.equipment):
+        return ()
+    return tuple(eq.name for eq in spec.equipment if eq.frame is None)
+
+
+def section(spec: VehicleSpec, max_static_deflection: float | None = None, plane: str | None = None,
+            advised: dict | None = None) -> Section:
     """Recommended mount stiffness and damping per unit and stage (objective ``carbody``), with the charts.
 
     A unit the advisor cannot treat (no bending modes, no feasible design) is listed with the reason
-    in the section's warnings; the others are still given.
+    in the section's warnings; the others are still given. ``advised``: unit name → what :func:`advice`
+    returned for it, for units advised elsewhere (the others are advised here).
     """
-    from railvib.design.advisor import DEFAULT_MAX_STATIC_DEFLECTION, advise
-    from railvib.errors import RailvibError
-
-    limit = DEFAULT_MAX_STATIC_DEFLECTION if max_static_deflection is None else max_static_deflection
+    limit = _limit(max_static_deflection)
     rows, figures, warnings, notes, datasets, captions = [], {}, [], [], {}, {}
     for eq in spec.equipment:
-        try:
-            # a unit's own rotor orders are excitation frequencies its suspension must stay clear of
-            avoid = [n * eq.running_frequency for n in (1, 2, 3, 4)] if eq.running_frequency else []
-            rec = advise(spec, eq.name, objective=OBJECTIVE, max_static_deflection=limit, avoid_hz=avoid, plane=plane)
-        except RailvibError as exc:
-            warnings.append(f"design advisor, unit {eq.name}: {exc.message}")
+        got = advised[eq.name] if advised and eq.name in advised else advice(spec, eq.name, limit, plane)
+        if isinstance(got, str):
+            warnings.append(f"design advisor, unit {eq.name}: {got}")
             continue
+        rec = got
         for s, c in zip(rec.stages, rec.current):
             rows.append([eq.name, s.stage, c.stiffness, s.stiffness, c.damping, s.damping, s.damping_ratio,
                          c.frequency_hz, s.frequency_hz, rec.static_deflection * 1e3, rec.objective_value])
