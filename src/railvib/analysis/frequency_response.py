@@ -66,7 +66,8 @@ import numpy as np
 import scipy.linalg
 import xarray as xr
 
-from railvib.analysis import eigen_memo, modal_sum
+from railvib.analysis import eigen_memo, modal_check, modal_sum
+from railvib.analysis.modal_check import MODAL_ZERO
 from railvib.core.system import LinearSystem, OutputSet
 from railvib.errors import AnalysisError, ModelError
 
@@ -79,13 +80,6 @@ MODAL_MAX_CONDITION = 1e8
 MODAL_RTOL = 1e-8
 """Largest discrepancy, relative to the peak ``|H|``, between modal and direct at the check frequencies."""
 
-MODAL_ZERO = 1e-10
-"""A pair whose modal sum and direct solves both stay below this fraction of what its modes could give
-(``max_k |L_ik| max_k |R_kj| Σ_k 1/|iω − λ_k|`` at the check frequencies) is below resolution: returned
-as 0.0 and left out of the check."""
-
-_N_CHECK = 6  # check frequencies of the modal method
-_TINY = float(np.finfo(float).tiny)
 _CHUNK_BYTES = 64 * 2**20  # memory per frequency block of intermediate arrays
 
 
@@ -264,7 +258,8 @@ def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] |
 
 
 def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple:
-    """The modal form's basis and condition number, what the check needs of it (:func:`_check_scale`)
+    """The modal form's basis and condition number, what the check needs of it
+    (:func:`railvib.analysis.modal_check.check_scale`)
     and the operands of the modal sum (none of these where the eigenvector matrix could not be
     factorised).
 
@@ -282,30 +277,8 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
     nxt = keep + pair
     lx, ly, zr, zi = lv[:, keep], lv[:, nxt] * pair, z[keep], z[nxt] * pair[:, None]
     lk = wr[keep] + 1j * wi[keep]
-    return (basis, cond, *_check_scale(wr, wi, lk, np.hypot(lx, ly), np.hypot(zr, zi) * (1.0 - 0.5 * pair)[:, None]),
+    return (basis, cond, *modal_check.check_scale(wr, wi, lk, np.hypot(lx, ly), np.hypot(zr, zi) * (1.0 - 0.5 * pair)[:, None]),
             *modal_sum.weights(lk, lx, ly, zr, zi, d, e))
-
-
-def _check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray, rmag: np.ndarray) -> tuple:
-    """What :func:`_modal_discrepancy` needs of the modes (λ = ``wr + i wi``, the kept poles ``lk`` and
-    their ``|L_ik|`` (p × K) and ``|R_kj|`` (K × m)).
-
-    ``MODAL_ZERO max_k |L_ik| max_k |R_kj|`` (p × m) and its largest value at any frequency (with
-    ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``); ``Re λ`` and ``Im λ`` of every mode; the frequencies
-    ``Im λ`` and ``|λ|`` (where a mode's response peaks); and the kept poles' ``Im λ``, the most
-    sensitive first: the largest share, over the pairs, of a pole's resonance ``|r_k| / |Re λ_k|`` in
-    the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
-    of λ moves the response at the resonance).
-    """
-    limit0 = MODAL_ZERO * np.outer(lmag.max(axis=1), rmag.max(axis=0))
-    decay = np.abs(wr)
-    reach_max = (1.0 / decay).sum() if decay.all() else math.inf  # infinite with an undamped mode
-    decay = np.maximum(np.abs(lk.real), 1e-12 * np.abs(lk) + _TINY)
-    resonance = lmag.T[:, :, None] * rmag[:, None, :] / decay[:, None, None]
-    share = (resonance / np.maximum(resonance.max(axis=0), _TINY)).reshape(lk.size, -1).max(axis=1)
-    sensitivity = share * np.abs(lk) / decay  # a relative error of λ, times the quality factor
-    return (limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)]),
-            lk.imag[np.argsort(-sensitivity, kind="stable")])
 
 
 def _real_modes(a: np.ndarray) -> tuple:
@@ -438,106 +411,6 @@ def _modal_key(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tup
             outputs.sd, outputs.sv, outputs.sa, outputs.td, outputs.tv)
 
 
-def _modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, np.ndarray]:
-    """Largest |H_modal − H_direct| at a few frequencies, relative to each pair's peak, and the pairs
-    below resolution.
-
-    ``h_modal`` is (p, m, nf); ``scale`` is :func:`_check_scale`'s. The peak of a pair is its largest
-    ``|H_modal|`` at the check frequencies and at the two frequencies of the grid on either side of
-    each mode's ``Im λ`` and ``|λ|``, where the response of a mode peaks: never above the peak over the
-    whole grid, so the check is never more lenient than against that one. A modal sum that is not
-    finite there fails it (``H_modal = W G`` is finite wherever ``W`` is and no ``1/g`` is zero, which
-    happens only at an undamped mode's ``|λ|``). A pair is below resolution when its modal sum over all
-    frequencies and its direct solves at the check frequencies both stay under ``MODAL_ZERO`` of what
-    its modes could give at the check frequencies if each linked its output to its input,
-    ``max_k |L_ik| max_k |R_kj| max_ω Σ_k 1/|iω − λ_k|``: its input does not reach its output (a
-    symmetric vehicle's vertical output and lateral input) and both methods return rounding noise.
-    Those pairs are left out of the discrepancy.
-    """
-    limit0, limit_max, lam_re, lam_im, targets, resonances = scale
-    idx, sub = _check_points(omega, targets, resonances)
-    k = idx.size
-    h_ref = _check_solves(system, out, cols, omega[idx])
-    sampled = h_modal[..., sub]  # the check frequencies first
-    peak = np.abs(sampled).max(axis=-1)
-    diff = np.abs(sampled[..., :k] - h_ref).max(axis=-1)
-    zero = None
-    if (peak <= limit_max).any():  # a pair may be below resolution
-        reach = (1.0 / np.hypot(omega[idx, None] - lam_im, lam_re)).sum(axis=1).max()
-        limit = reach * limit0
-        zero = (peak <= limit) & (np.abs(h_ref).max(axis=-1) <= limit) & np.isfinite(limit)
-        if zero.any():  # candidates: their peak over the whole grid decides
-            zero[zero] = np.abs(h_modal[zero]).max(axis=-1) <= limit[zero]
-            diff[zero] = 0.0
-    # a zero peak with a zero difference is no discrepancy; with any, an infinite one
-    rel = float((diff / np.maximum(peak, _TINY)).max())
-    if math.isnan(rel) or not math.isfinite(peak.sum()):
-        rel = math.inf
-    return rel, (np.zeros(peak.shape, bool) if zero is None else zero)
-
-
-def _check_points(omega: np.ndarray, targets: np.ndarray, resonances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The check frequencies' indices and those of the peak's samples (the check frequencies first).
-
-    The check frequencies are the grid's first and last and the grid frequencies nearest the
-    ``resonances`` (the most important first) inside the grid, ``_N_CHECK`` in all, topped up with
-    evenly spaced ones: a modal sum is most sensitive to its poles at their resonances, where a pole
-    off by 1e-6 of its value moves the response by a thousand times more than far from it. The
-    samples of the peak are the two grid frequencies on either side of each of ``targets``. The grid
-    may be in any order.
-    """
-    nf = omega.size
-    order, om = None, omega
-    if nf > 1 and not (omega[1:] >= omega[:-1]).all():
-        order = np.argsort(omega)
-        om = omega[order]
-    i = np.searchsorted(om, targets)
-    near = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, nf - 1)])
-    if nf <= _N_CHECK:
-        idx = np.arange(nf)
-    else:
-        inside = resonances[(resonances >= om[0]) & (resonances <= om[-1])]
-        j = np.minimum(np.searchsorted(om, inside), nf - 1)
-        j -= (inside - om[np.maximum(j - 1, 0)]) < (om[j] - inside)  # the nearer neighbour
-        chosen = [0, nf - 1]
-        for jj in (j if order is None else order[j]).tolist():
-            if len(chosen) == _N_CHECK:
-                break
-            if jj not in chosen:
-                chosen.append(jj)
-        if len(chosen) < _N_CHECK:
-            for jj in np.linspace(0, nf - 1, _N_CHECK).round().astype(int).tolist():
-                if len(chosen) < _N_CHECK and jj not in chosen:
-                    chosen.append(jj)
-        idx = np.array(chosen)
-    return idx, np.concatenate([idx, near if order is None else order[near]])
-
-
-def _check_solves(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.ndarray) -> np.ndarray:
-    """H (p, m, k) at a few frequencies by dense solves of ``Z(ω) x = B0 + iω B1`` (no hysteretic
-    terms: those systems never reach the modal check)."""
-    b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
-    if cols != list(range(b0.shape[1])):
-        b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
-    w = omega[:, None, None]
-    w2 = -(w * w)
-    z = np.empty((omega.size, system.n, system.n), complex)
-    np.multiply(w2, system.m, out=z.real)
-    z.real += system.k
-    np.multiply(w, system.c, out=z.imag)
-    rhs = np.empty((omega.size, *b0.shape), complex)
-    rhs.real[:] = b0
-    np.multiply(w, b1, out=rhs.imag)
-    s = np.empty((omega.size, *out.sd.shape), complex)  # Sd + iω Sv − ω² Sa
-    np.multiply(w2, out.sa, out=s.real)
-    s.real += out.sd
-    np.multiply(w, out.sv, out=s.imag)
-    h = s @ np.linalg.solve(z, rhs)
-    h.real += td
-    h.imag += w * tv
-    return h.transpose(1, 2, 0)
-
-
 def frf_array(
     system: LinearSystem,
     inputs: Sequence[str] | None,
@@ -596,7 +469,7 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
         else:
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 h_modal = modal_sum.evaluate(ops, omega)
-                err, zero = _modal_discrepancy(system, outputs, cols, omega, h_modal, scale)
+                err, zero = modal_check.modal_discrepancy(system, outputs, cols, omega, h_modal, scale)
             attrs["modal_check_discrepancy"] = err
             if err <= MODAL_RTOL:
                 h = h_modal
