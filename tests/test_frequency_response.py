@@ -260,8 +260,8 @@ def test_a_wrong_modal_sum_falls_back_to_direct_solves(monkeypatch):
     ref = frequency_response(s, None, out, f, "direct").H.values
     right = fr.modal_sum.weights
 
-    def residues_off(lk, lx, ly, zr, zi, d, e):
-        return right(lk, lx * (1 + 1e-4), ly, zr, zi, d, e)
+    def residues_off(lk, lc, zc, d, e):
+        return right(lk, lc.real * (1 + 1e-4) + 1j * lc.imag, zc, d, e)
 
     monkeypatch.setattr(fr.modal_sum, "weights", residues_off)
     eigen_memo.clear()
@@ -271,10 +271,10 @@ def test_a_wrong_modal_sum_falls_back_to_direct_solves(monkeypatch):
     # a pole off by 1e-6 of its value moves the response at its resonance by ~1e-6 times its
     # quality factor: the check samples the resonances, so no wrong sum is returned
     for pole in range(s.n):
-        def pole_off(lk, lx, ly, zr, zi, d, e, pole=pole):
+        def pole_off(lk, lc, zc, d, e, pole=pole):
             lk = lk.copy()
             lk[pole] *= 1 + 1e-6
-            return right(lk, lx, ly, zr, zi, d, e)
+            return right(lk, lc, zc, d, e)
 
         monkeypatch.setattr(fr.modal_sum, "weights", pole_off)
         eigen_memo.clear()

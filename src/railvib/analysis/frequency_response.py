@@ -71,6 +71,10 @@ from railvib.analysis.modal_check import MODAL_ZERO
 from railvib.core.system import LinearSystem, OutputSet
 from railvib.errors import AnalysisError, ModelError
 
+_lapack = scipy.linalg.lapack  # the LAPACK wrappers, resolved once: a first call makes a dozen of these calls
+_sygvd, _geev_f, _getrf, _getrs, _gecon, _lange = (_lapack.dsygvd, _lapack.dgeev, _lapack.dgetrf, _lapack.dgetrs,
+                                                   _lapack.dgecon, _lapack.dlange)
+
 __all__ = ["MODAL_MAX_CONDITION", "MODAL_RTOL", "MODAL_ZERO", "ModalForm", "frequency_response", "frf_array", "modal_form"]
 
 MODAL_MAX_CONDITION = 1e8
@@ -146,16 +150,32 @@ def _undamped_first_order(system: LinearSystem, out: OutputSet, cols: list[int])
         return None
     if a is None:
         return None
-    b0, b1 = system.b0, system.b1
+    b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
     if cols != list(range(b0.shape[1])):
-        b0, b1 = b0[:, cols], b1[:, cols]
+        b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
+    n, p = phi.shape[0], out.sd.shape[0]
+    # b = [S p1; p0 − ΦᵀCΦ p1], c = [(dd − da Ω²) / S, dv − da ΦᵀCΦ]: written in place, the same
+    # operations in the same order as the expressions
     p0, p1 = phi.T @ b0, phi.T @ b1
-    dd, dv, da = out.sd @ phi, out.sv @ phi, out.sa @ phi
-    bv = p0 - cm @ p1
-    b = np.concatenate([s[:, None] * p1, bv])
-    c = np.concatenate([(dd - da * w2) / s, dv - da @ cm], axis=1)
-    d = out.td[:, cols] + dv @ p1 + da @ bv
-    e = out.tv[:, cols] + da @ p1
+    dva = np.concatenate((out.sd, out.sv, out.sa)) @ phi
+    dd, dv, da = dva[:p], dva[p:2 * p], dva[2 * p:]
+    b = np.empty((2 * n, p0.shape[1]))
+    np.multiply(s[:, None], p1, out=b[:n])
+    bv = b[n:]
+    np.matmul(cm, p1, out=bv)
+    np.subtract(p0, bv, out=bv)
+    c = np.empty((p, 2 * n))
+    cd, cv = c[:, :n], c[:, n:]
+    np.multiply(da, w2, out=cd)
+    np.subtract(dd, cd, out=cd)
+    cd /= s
+    np.matmul(da, cm, out=cv)
+    np.subtract(dv, cv, out=cv)
+    d = dv @ p1
+    np.add(td, d, out=d)
+    d += da @ bv
+    e = da @ p1
+    np.add(tv, e, out=e)
     return a, b, c, d, e, tuple(modes)
 
 
@@ -164,7 +184,7 @@ def _undamped_modes(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> tuple:
     the state matrix and its :func:`_real_modes` (all ``None`` where M or K is not symmetric)."""
     if not (_is_symmetric(m) and _is_symmetric(k)):
         return (None,) * 11
-    w2, phi, info = scipy.linalg.lapack.dsygvd(k, m)  # scipy.linalg.eigh(k, m)'s call, without its checks
+    w2, phi, info = _sygvd(k, m)  # scipy.linalg.eigh(k, m)'s call, without its checks
     if info != 0:
         raise np.linalg.LinAlgError(f"dsygvd failed (info={info}): M is not positive definite")
     n = m.shape[0]
@@ -249,7 +269,7 @@ def modal_form(system: LinearSystem, outputs: OutputSet, inputs: Sequence[str] |
     if lu is None:
         right = np.full(b.shape, np.nan, complex)
     else:  # V = VR T with T's 2 x 2 blocks [[1, 1], [i, -i]] on each pair: V⁻¹ b = T⁻¹ VR⁻¹ b
-        z = scipy.linalg.lapack.dgetrs(lu, piv, b)[0]
+        z = _getrs(lu, piv, b)[0]
         right = z.astype(complex)
         first = np.flatnonzero(wi > 0)
         right[first] = 0.5 * (z[first] - 1j * z[first + 1])
@@ -265,20 +285,30 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
 
     The factors of the poles with ``Im λ ≥ 0`` come from LAPACK's real eigenvectors: a pair's
     ``v = x + iy`` is two real columns, so ``L = c x + i c y`` and, with ``z = VR⁻¹ b`` from the real LU
-    the condition estimate needed anyway, ``R = (z_x − i z_y) / 2``.
+    the condition estimate needed anyway, ``R = (z_x − i z_y) / 2``. Where every pole is in a pair,
+    ``L`` and ``z_x + i z_y`` are complex views of ``c VR`` and ``z``.
     """
     _, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = _first_order(system, outputs, cols)
     if lu is None:
         return basis, cond
-    z = scipy.linalg.lapack.dgetrs(lu, piv, b)[0]
+    z = _getrs(lu, piv, b)[0]
     lv = c @ vr
-    keep = (wi >= 0).nonzero()[0]  # a pair's upper pole comes first, its conjugate next
-    pair = wi[keep] > 0
-    nxt = keep + pair
-    lx, ly, zr, zi = lv[:, keep], lv[:, nxt] * pair, z[keep], z[nxt] * pair[:, None]
-    lk = wr[keep] + 1j * wi[keep]
-    return (basis, cond, *modal_check.check_scale(wr, wi, lk, np.hypot(lx, ly), np.hypot(zr, zi) * (1.0 - 0.5 * pair)[:, None]),
-            *modal_sum.weights(lk, lx, ly, zr, zi, d, e))
+    if wi.size % 2 == 0 and (wi[::2] > 0).all():  # pairs only (LAPACK puts the upper pole first)
+        # c x + i c y and z_x + i z_y as views (dgetrs returns z in Fortran order: no copy here)
+        lc, zc = lv.view(complex), np.ascontiguousarray(z.T).view(complex)
+        lk = wr[::2] + 1j * wi[::2]
+        rmag = np.abs(zc)
+        rmag *= 0.5
+    else:
+        keep = (wi >= 0).nonzero()[0]  # a pair's upper pole comes first, its conjugate next
+        pair = wi[keep] > 0
+        nxt = keep + pair
+        lc = lv[:, keep] + 1j * (lv[:, nxt] * pair)
+        zc = (z[keep] + 1j * (z[nxt] * pair[:, None])).T
+        lk = wr[keep] + 1j * wi[keep]
+        rmag = np.abs(zc) * (1.0 - 0.5 * pair)
+    return (basis, cond, *modal_check.check_scale(wr, wi, lk, np.abs(lc), rmag),
+            *modal_sum.weights(lk, lc, zc, d, e))
 
 
 def _real_modes(a: np.ndarray) -> tuple:
@@ -297,7 +327,7 @@ def _geev_lwork(n: int) -> int:
 
 def _geev(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``dgeev`` of a real matrix as ``scipy.linalg.eig`` calls it: ``wr``, ``wi`` and ``VR``."""
-    wr, wi, _, vr, info = scipy.linalg.lapack.dgeev(a, compute_vl=0, lwork=_geev_lwork(a.shape[0]))
+    wr, wi, _, vr, info = _geev_f(a, compute_vl=0, lwork=_geev_lwork(a.shape[0]))
     if info != 0:
         raise np.linalg.LinAlgError(f"eig algorithm (dgeev) did not converge (info={info})")
     return wr, wi, vr
@@ -329,13 +359,13 @@ def _condition(v: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | No
     real LU factorisation serves the estimate and ``VR⁻¹ b``. The factors are ``None`` where ``v`` is
     singular, non-finite or conditioned beyond 1e15.
     """
-    anorm = scipy.linalg.lapack.dlange("1", v)  # not finite where v is not (LAPACK propagates NaN)
+    anorm = _lange("1", v)  # not finite where v is not (LAPACK propagates NaN)
     if not math.isfinite(anorm):
         return math.inf, None, None
-    lu, piv, info = scipy.linalg.lapack.dgetrf(v)
+    lu, piv, info = _getrf(v)
     if info != 0:
         return math.inf, None, None
-    rcond, _ = scipy.linalg.lapack.dgecon(lu, anorm, norm="1")
+    rcond, _ = _gecon(lu, anorm, norm="1")
     cond = math.inf if rcond <= 0 else float(1.0 / rcond)
     if not cond < 1e15:
         return cond, None, None

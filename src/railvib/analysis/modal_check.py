@@ -31,7 +31,7 @@ _TINY = float(np.finfo(float).tiny)
 
 def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray, rmag: np.ndarray) -> tuple:
     """What :func:`modal_discrepancy` needs of the modes (λ = ``wr + i wi``, the kept poles ``lk`` and
-    their ``|L_ik|`` (p × K) and ``|R_kj|`` (K × m)).
+    their ``|L_ik|`` (p × K) and ``|R_kj|`` (m × K)).
 
     ``MODAL_ZERO max_k |L_ik| max_k |R_kj|`` (p × m) and its largest value at any frequency (with
     ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``); ``Re λ`` and ``Im λ`` of every mode; the frequencies
@@ -40,13 +40,19 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
     of λ moves the response at the resonance).
     """
-    limit0 = MODAL_ZERO * np.outer(lmag.max(axis=1), rmag.max(axis=0))
+    limit0 = np.multiply.outer(lmag.max(axis=1), rmag.max(axis=1))
+    limit0 *= MODAL_ZERO
     decay = np.abs(wr)
     reach_max = (1.0 / decay).sum() if decay.all() else math.inf  # infinite with an undamped mode
-    decay = np.maximum(np.abs(lk.real), 1e-12 * np.abs(lk) + _TINY)
-    resonance = lmag.T[:, :, None] * rmag[:, None, :] / decay[:, None, None]
-    share = (resonance / np.maximum(resonance.max(axis=0), _TINY)).reshape(lk.size, -1).max(axis=1)
-    sensitivity = share * np.abs(lk) / decay  # a relative error of λ, times the quality factor
+    mag = np.abs(lk)
+    decay = np.maximum(np.abs(lk.real), 1e-12 * mag + _TINY)
+    resonance = lmag[:, None, :] * rmag  # (p, m, K)
+    resonance /= decay
+    top = resonance.max(axis=2, keepdims=True)
+    resonance /= np.maximum(top, _TINY, out=top)
+    sensitivity = resonance.max(axis=(0, 1))  # the largest share
+    sensitivity *= mag
+    sensitivity /= decay  # a relative error of λ, times the quality factor
     return (limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)]),
             lk.imag[np.argsort(-sensitivity, kind="stable")])
 

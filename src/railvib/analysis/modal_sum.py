@@ -74,37 +74,37 @@ def operands(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray
             np.sort_complex(lam[upper]), np.sort_complex(np.conj(lam[lam.imag < 0]))):
         raise ValueError("modal_sum: the eigenvalues are not in conjugate pairs (expected a real state matrix)")
     keep = upper | (lam.imag == 0)
-    lk, lf = lam[keep], left[:, keep]
+    lk = lam[keep]
     rf = right[keep] * (2.0 - (lk.imag == 0))[:, None]  # a pair counts both of its poles
-    return weights(lk, lf.real, lf.imag, rf.real, -rf.imag, d, e)
+    return weights(lk, left[:, keep], np.conj(rf).T, d, e)
 
 
-def weights(lk: np.ndarray, lx: np.ndarray, ly: np.ndarray, zr: np.ndarray, zi: np.ndarray, d: np.ndarray,
-            e: np.ndarray) -> tuple:
+def weights(lk: np.ndarray, lc: np.ndarray, zc: np.ndarray, d: np.ndarray, e: np.ndarray) -> tuple:
     """:func:`evaluate`'s operands from the poles with ``Im λ ≥ 0`` only (each pair's upper pole and
-    the real poles, ``lk``, K) and the real and imaginary parts of their factors: ``L = lx + i ly``
-    (p × K) and ``h R = zr − i zi`` (K × m) with ``h = 2`` for a pair (it counts both of its poles)
-    and 1 for a real pole. The weights are then ``α = h Re r = lx zr + ly zi``,
-    ``τ = h Im r = ly zr − lx zi`` and ``β = −h Re(r λ̄) = −(α Re λ + τ Im λ)`` for each pole's
-    outer products.
+    the real poles, ``lk``, K) and their factors: ``L = lc`` (p × K, complex) and ``h R = conj(zc)``
+    (``zc`` m × K, complex) with ``h = 2`` for a pair (it counts both of its poles) and 1 for a real
+    pole. With ``L = lx + i ly`` and ``zc = zr + i zi`` the weights are ``α = h Re r = lx zr + ly zi``,
+    ``τ = h Im r = ly zr − lx zi`` (one complex product ``L conj(zc)``) and
+    ``β = −h Re(r λ̄) = −(α Re λ + τ Im λ)`` for each pole's outer products.
 
     Returns ``W`` (p·m × 2K + 1, or 2K + 2 with ``E``), the coefficients of the poles' denominators
     (:func:`_denominators`) and the shape ``(p, m)``.
     """
     p, nm = d.shape
     nk = lk.size
-    lxt, lyt, zr, zi = lx.T[:, :, None], ly.T[:, :, None], zr[:, None, :], zi[:, None, :]
-    alpha = lxt * zr + lyt * zi  # (K, p, m)
-    tau = lyt * zr - lxt * zi
     has_e = bool(e.any())
-    w = np.empty((p * nm, 2 * nk + 1 + has_e))
-    beta = alpha * -lk.real[:, None, None]
-    beta -= lk.imag[:, None, None] * tau
-    w[:, :nk] = beta.reshape(nk, p * nm).T
-    w[:, nk:2 * nk] = alpha.reshape(nk, p * nm).T
-    w[:, 2 * nk] = d.ravel()
+    kk = 2 * nk + 1 + has_e
+    w = np.empty((p * nm, kk))
+    w3 = w.reshape(p, nm, kk)  # (output, input, column): each pole's weights are written in place
+    r = lc[:, None, :] * np.conj(zc)  # α + iτ, (p, m, K)
+    alpha, beta = r.real, w3[:, :, :nk]
+    w3[:, :, nk:2 * nk] = alpha
+    np.multiply(alpha, -lk.real, out=beta)
+    tau = r.imag * lk.imag
+    beta -= tau
+    w3[:, :, 2 * nk] = d
     if has_e:
-        w[:, 2 * nk + 1] = e.ravel()
+        w3[:, :, 2 * nk + 1] = e
     return w, _denominators(lk), (p, nm)
 
 
