@@ -73,3 +73,13 @@ def test_kelvin_voigt_ratio_grows_with_frequency():
 def test_quadrature_cross_check_of_mode_mass():
     val, _ = quad(lambda s: beam.mode_shapes(np.array([s]), L, 3)[0, 2] ** 2, 0, L, limit=200)
     assert val == pytest.approx(L, rel=1e-8)
+
+
+def test_roots_are_the_nearest_numbers_to_scipy_s():
+    import math
+
+    from scipy.optimize import brentq
+
+    ref = [brentq(lambda x: math.cos(x) - 1 / math.cosh(x), (n + 0.5) * math.pi - 0.1, (n + 0.5) * math.pi + 0.1,
+                  xtol=1e-15, rtol=8.9e-16) for n in range(1, 41)]
+    np.testing.assert_allclose(beam.free_free_roots(40), ref, rtol=1e-15, atol=0)

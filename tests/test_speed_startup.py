@@ -46,3 +46,12 @@ def test_presets_lists_every_preset():
 
     out = _probe(["presets"])["out"]
     assert [line.split()[0] for line in out.strip().splitlines()] == list(preset_names())
+
+
+def test_a_vertical_vehicle_builds_without_contact_or_scipy_optimize():
+    # the wheel-rail contact (and scipy.optimize, 0.3-0.5 s to import) only for 3D models
+    probe = ("import sys; from railvib.models.build import system; system('emu-trailer'); "
+             "print(sorted(m for m in ('railvib.contact', 'scipy.optimize') if m in sys.modules))")
+    run = subprocess.run([sys.executable, "-c", probe], check=False, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "[]"

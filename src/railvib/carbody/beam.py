@@ -16,7 +16,6 @@ import functools
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 def free_free_roots(n_modes: int) -> np.ndarray:
@@ -26,13 +25,42 @@ def free_free_roots(n_modes: int) -> np.ndarray:
 
 @functools.lru_cache(maxsize=64)
 def _roots(n_modes: int) -> tuple[float, ...]:
-    # computed once per count: every model build asks for them at every point of the carbody
-    roots = []
-    for n in range(1, n_modes + 1):
-        guess = (n + 0.5) * math.pi
-        # cos x = 1/cosh x has one root within ±0.1 of (n+1/2)π for every n ≥ 1
-        roots.append(brentq(lambda x: math.cos(x) - 1.0 / math.cosh(x), guess - 0.1, guess + 0.1, xtol=1e-14))
-    return tuple(roots)
+    """βL of the first ``n_modes`` free–free bending modes: the roots of ``cos x cosh x = 1``."""
+    # computed once per count: every model build asks for them at every point of the carbody. Newton's
+    # method kept inside a bracket: scipy.optimize would cost 0.3-0.5 s to import for these few numbers
+    return tuple(_bracketed_root((n + 0.5) * math.pi) for n in range(1, n_modes + 1))
+
+
+def _bracketed_root(guess: float) -> float:
+    """The root of ``cos x − 1/cosh x`` within ±0.1 of ``guess`` (there is one for every ``(n + ½)π``, n ≥ 1)."""
+    f = lambda x: math.cos(x) - 1.0 / math.cosh(x)
+    lo, hi = guess - 0.1, guess + 0.1
+    f_lo = f(lo)
+    x = guess
+    for _ in range(100):
+        fx = f(x)
+        if fx == 0.0:
+            return x
+        if (fx < 0) == (f_lo < 0):  # keep the sign change inside [lo, hi]
+            lo, f_lo = x, fx
+        else:
+            hi = x
+        step = fx / (-math.sin(x) + math.tanh(x) / math.cosh(x))
+        nxt = x - step
+        if not lo < nxt < hi:  # Newton left the bracket: bisect
+            nxt = 0.5 * (lo + hi)
+        if abs(nxt - x) <= 4e-16 * abs(x):
+            x = nxt
+            break
+        x = nxt
+    # the representable number nearest the root: the least |f| within two steps of a unit in the last place
+    near = [x]
+    for direction in (math.inf, -math.inf):
+        y = x
+        for _ in range(2):
+            y = math.nextafter(y, direction)
+            near.append(y)
+    return min(near, key=lambda y: abs(f(y)))
 
 
 def _sigma_parts(bl: float) -> tuple[float, float]:

@@ -17,12 +17,16 @@ Contact (:mod:`railvib.contact`): Hertz ellipse at each wheel's static load, Kal
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from railvib.contact import WheelsetContact, creep_coefficients, hertz_contact, tread_curvatures
 from railvib.core.assembly import Model
 from railvib.core.body import RIGID_DOFS, Body
 from railvib.core.constraint import Constraint
+
+if TYPE_CHECKING:
+    from railvib.contact import WheelsetContact
 
 TRACK_CHANNELS = ("wheelset", "alignment", "crosslevel", "gauge")
 WHEELSET_DOFS = ("y", "rz")
@@ -43,6 +47,9 @@ def track_inputs(plane: str) -> list[str]:
 
 def contacts(spec) -> tuple[WheelsetContact, ...]:
     """The linearised contact of each wheelset at its static axle load."""
+    # imported here: a vertical model has no contact, and the contact package brings scipy.optimize
+    from railvib.contact import WheelsetContact, creep_coefficients, hertz_contact, tread_curvatures
+
     ws = spec.wheelsets
     ca, cb = tread_curvatures(ws.rolling_radius, ws.rail_crown_radius, ws.wheel_profile_radius)
     out = []

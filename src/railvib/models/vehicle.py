@@ -24,10 +24,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from railvib.contact import WheelsetContact
 from railvib.core.assembly import DisplacementInput, Model
 from railvib.core.body import RIGID_DOFS, Body
 from railvib.core.constraint import Constraint
@@ -41,6 +41,9 @@ from railvib.models.rail import rail_constraint, track_inputs, wheelset_bodies
 from railvib.models.suspension import running_gear
 from railvib.models.unit_layout import planar_layout, units_for_vehicle
 from railvib.spec.vehicle import VehicleSpec
+
+if TYPE_CHECKING:
+    from railvib.contact import WheelsetContact
 
 PLANES = ("3d", "vertical")
 SUPPORTS = ("bogies", "airspring")
