@@ -26,6 +26,7 @@ MAX_BYTES = 64 * 2**20
 
 _store: OrderedDict[bytes, tuple] = OrderedDict()
 _sizes: dict[bytes, int] = {}
+_total = 0  # bytes in _store
 _lock = threading.Lock()
 
 
@@ -57,34 +58,37 @@ def memo(kind: str, arrays: tuple[np.ndarray, ...], compute: Callable[[], tuple]
     tuple
         The result; its arrays are read-only and shared between callers.
     """
+    global _total
     key = _digest(kind, arrays)
     with _lock:
         hit = _store.get(key)
         if hit is not None:
             _store.move_to_end(key)
             return hit
-    result = tuple(_frozen(x) for x in compute())
-    size = sum(x.nbytes for x in result if isinstance(x, np.ndarray))
+    result, size = [], 0
+    for x in compute():
+        if isinstance(x, np.ndarray):
+            if x.base is not None:  # a view: a copy, so the memory does not keep (or share) its base
+                x = x.copy()
+            x.flags.writeable = False
+            size += x.nbytes
+        result.append(x)
+    result = tuple(result)
     if size <= MAX_BYTES // 4:
         with _lock:
             if key not in _store:
                 _store[key], _sizes[key] = result, size
-                while sum(_sizes.values()) > MAX_BYTES:
+                _total += size
+                while _total > MAX_BYTES:
                     old, _ = _store.popitem(last=False)
-                    del _sizes[old]
+                    _total -= _sizes.pop(old)
     return result
 
 
 def clear() -> None:
     """Forget every remembered decomposition (benchmarks time the first call with it)."""
+    global _total
     with _lock:
         _store.clear()
         _sizes.clear()
-
-
-def _frozen(x):
-    if isinstance(x, np.ndarray):
-        if x.base is not None:  # a view: a copy, so the memory does not keep (or share) its base
-            x = x.copy()
-        x.flags.writeable = False
-    return x
+        _total = 0

@@ -472,7 +472,7 @@ def frf_array(
 
 def _frequencies(freq) -> np.ndarray:
     f = np.asarray(freq, dtype=float)
-    if f.ndim != 1 or f.size == 0 or not (f.min() >= 0.0 and f.max() < math.inf):  # NaN fails both
+    if f.ndim != 1 or f.size == 0 or not (np.minimum.reduce(f) >= 0.0 and np.maximum.reduce(f) < math.inf):  # NaN fails both
         raise AnalysisError(f"freq: expected a non-empty 1-D array of finite frequencies >= 0 Hz, got shape {f.shape}")
     return f
 

@@ -27,6 +27,7 @@ as 0.0 and left out of the check."""
 
 _N_CHECK = 6  # check frequencies of the modal method
 _TINY = float(np.finfo(float).tiny)
+_max, _sum = np.maximum.reduce, np.add.reduce  # ndarray.max and .sum without their Python wrappers
 
 
 def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray, rmag: np.ndarray) -> tuple:
@@ -40,20 +41,20 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
     of λ moves the response at the resonance).
     """
-    limit0 = np.multiply.outer(lmag.max(axis=1), rmag.max(axis=1))
+    limit0 = np.multiply.outer(_max(lmag, axis=1), _max(rmag, axis=1))
     limit0 *= MODAL_ZERO
     decay = np.abs(wr)
-    reach_max = (1.0 / decay).sum() if decay.all() else math.inf  # infinite with an undamped mode
+    reach_max = _sum(np.reciprocal(decay)) if decay.all() else math.inf  # infinite with an undamped mode
     mag = np.abs(lk)
     decay = np.maximum(np.abs(lk.real), 1e-12 * mag + _TINY)
     resonance = lmag[:, None, :] * rmag  # (p, m, K)
     resonance /= decay
-    top = resonance.max(axis=2, keepdims=True)
+    top = _max(resonance, axis=2, keepdims=True)
     resonance /= np.maximum(top, _TINY, out=top)
-    sensitivity = resonance.max(axis=(0, 1))  # the largest share
+    sensitivity = _max(resonance, axis=(0, 1))  # the largest share
     sensitivity *= mag
     sensitivity /= decay  # a relative error of λ, times the quality factor
-    return (limit0, reach_max * limit0, wr, wi, np.concatenate([wi, np.hypot(wr, wi)]),
+    return (limit0, reach_max * limit0, wr, wi, np.concatenate((wi, np.hypot(wr, wi))),
             lk.imag[np.argsort(-sensitivity, kind="stable")])
 
 
@@ -78,19 +79,20 @@ def modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, 
     k = idx.size
     h_ref = check_solves(system, out, cols, omega[idx])
     sampled = h_modal[..., sub]  # the check frequencies first
-    peak = np.abs(sampled).max(axis=-1)
-    diff = np.abs(sampled[..., :k] - h_ref).max(axis=-1)
+    peak = _max(np.abs(sampled), axis=-1)
+    diff = sampled[..., :k]
+    diff = _max(np.abs(np.subtract(diff, h_ref, out=diff)), axis=-1)
     zero = None
     if (peak <= limit_max).any():  # a pair may be below resolution
-        reach = (1.0 / np.hypot(omega[idx, None] - lam_im, lam_re)).sum(axis=1).max()
+        reach = _max(_sum(1.0 / np.hypot(omega[idx, None] - lam_im, lam_re), axis=1))
         limit = reach * limit0
-        zero = (peak <= limit) & (np.abs(h_ref).max(axis=-1) <= limit) & np.isfinite(limit)
+        zero = (peak <= limit) & (_max(np.abs(h_ref), axis=-1) <= limit) & np.isfinite(limit)
         if zero.any():  # candidates: their peak over the whole grid decides
-            zero[zero] = np.abs(h_modal[zero]).max(axis=-1) <= limit[zero]
+            zero[zero] = _max(np.abs(h_modal[zero]), axis=-1) <= limit[zero]
             diff[zero] = 0.0
     # a zero peak with a zero difference is no discrepancy; with any, an infinite one
-    rel = float((diff / np.maximum(peak, _TINY)).max())
-    if math.isnan(rel) or not math.isfinite(peak.sum()):
+    rel = float(_max(diff / np.maximum(peak, _TINY), axis=None))
+    if math.isnan(rel) or not math.isfinite(_sum(peak, axis=None)):
         rel = math.inf
     return rel, (np.zeros(peak.shape, bool) if zero is None else zero)
 
