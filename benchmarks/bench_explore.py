@@ -5,7 +5,9 @@ A slider update is the design change (:meth:`railvib.app.design.Design.set`, the
 the responses that answer it (:func:`railvib.app.compute.responses`: system, modes, FRF, transmissibility,
 unbalance) and the checks that follow (:func:`railvib.app.compute.checks`: the report's warnings, static
 deflection per mount, ride). The stiffness of the first unit's mounts is swept over a decade, as a drag
-would; ``page`` is the same update through the page itself (Panel widgets and Bokeh sources, no browser).
+would; ``page`` is the same update through the page itself (Panel widgets and Bokeh sources, no browser;
+served nowhere, the page computes its checks on its own thread, where a served page has a process for
+them, :mod:`railvib.app.checker`).
 Prints median and largest time of each and the load average at start and end (the machine is shared);
 the issue's targets are 150 ms (vertical) and 1 s (3D). ``--rounds N`` repeats the drag N times, each
 over new values (a value seen before would find its model kept), and prints the best round. There is no
