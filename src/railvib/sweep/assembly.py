@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -114,6 +114,16 @@ def _close(pred: dict, actual: dict) -> bool:
 
 
 @dataclass(frozen=True, eq=False)
+class Coupling:
+    """The coupling graph of a model: ``links`` (n, n) bool, ``loaded`` (n, inputs) bool; ``memo`` keeps what
+    :func:`railvib.sweep.batch.StackedSystem.part` derived from it per set of inputs."""
+
+    links: np.ndarray
+    loaded: np.ndarray
+    memo: dict = field(default_factory=dict, repr=False)
+
+
+@dataclass(frozen=True, eq=False)
 class AffineModel:
     """Design-point arrays as ``base + Σ_j (v_j − v0_j) slope_j`` over the affine keys."""
 
@@ -138,13 +148,13 @@ class AffineModel:
         return out
 
     @functools.cached_property
-    def pattern(self) -> tuple[np.ndarray, np.ndarray]:
-        """(coupling (n, n), loaded (n, inputs)) bool: where M, C or K link two DOFs, and where B0 or B1 act,
-        at any values (the base or a slope not zero); see :func:`railvib.sweep.batch.reached_dofs`."""
+    def pattern(self) -> Coupling:
+        """Where M, C or K link two DOFs and where B0 or B1 act, at any values (the base or a slope not
+        zero); see :func:`railvib.sweep.batch.reached_dofs`."""
         def nonzero(name: str) -> np.ndarray:
             return (self.base[name] != 0) | np.any(self.slopes[name] != 0, axis=0)
 
-        return nonzero("m") | nonzero("c") | nonzero("k"), nonzero("b0") | nonzero("b1")
+        return Coupling(nonzero("m") | nonzero("c") | nonzero("k"), nonzero("b0") | nonzero("b1"))
 
     @functools.cached_property
     def _moving(self) -> dict[str, np.ndarray]:

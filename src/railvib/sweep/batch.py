@@ -27,7 +27,7 @@ from collections.abc import Callable
 import numpy as np
 
 from railvib.analysis.frequency_response import MODAL_RTOL
-from railvib.sweep.assembly import Structure
+from railvib.sweep.assembly import Coupling, Structure
 
 RIGID_TOL_HZ = 1e-6
 _BLOCK = 2_000_000  # elements of the (points, frequencies, modes) intermediates per block
@@ -79,15 +79,15 @@ def _pair_sum(terms: tuple, w: np.ndarray) -> np.ndarray:
     return h
 
 
-def reached_dofs(pattern: tuple[np.ndarray, np.ndarray], inputs: tuple[int, ...]) -> np.ndarray:
+def reached_dofs(pattern: Coupling, inputs: tuple[int, ...]) -> np.ndarray:
     """The DOFs the ``inputs`` set in motion: the connected parts of the coupling graph that hold a DOF
     an input acts on.
 
-    ``pattern`` is (coupling (n, n) bool: M, C or K links two DOFs at some design point; loaded (n, m) bool:
-    B0 or B1 acts on a DOF). The DOFs outside are not excited at any frequency, so a response to these
-    inputs is the same on the smaller system.
+    ``pattern.links`` (n, n): M, C or K links two DOFs at some design point; ``pattern.loaded`` (n, m): B0
+    or B1 acts on a DOF. The DOFs outside are not excited at any frequency, so a response to these inputs
+    is the same on the smaller system.
     """
-    coupling, loaded = pattern
+    coupling, loaded = pattern.links, pattern.loaded
     link = coupling | coupling.T | np.eye(coupling.shape[0], dtype=bool)
     seen = loaded[:, list(inputs)].any(axis=1)
     while True:
@@ -113,7 +113,7 @@ class StackedSystem:
     """
 
     def __init__(self, structure: Structure, arrays: dict[str, np.ndarray],
-                 pattern: tuple[np.ndarray, np.ndarray] | None = None):
+                 pattern: Coupling | None = None):
         self.structure = structure
         self.a = arrays
         self.pattern = pattern
@@ -129,8 +129,11 @@ class StackedSystem:
         key = tuple(inputs)
         got = self._parts.get(key)
         if got is None:
-            dofs = reached_dofs(self.pattern, key)
-            got = self if dofs.size in (0, self.n_dofs) else self._restricted(dofs)
+            memo = self.pattern.memo
+            if key not in memo:  # per model: the DOFs and their structure, for every batch
+                dofs = reached_dofs(self.pattern, key)
+                memo[key] = None if dofs.size in (0, self.n_dofs) else (dofs, self._sub_structure(dofs))
+            got = self if memo[key] is None else self._restricted(*memo[key])
             self._parts[key] = got
         return got
 
@@ -138,18 +141,20 @@ class StackedSystem:
     def n_dofs(self) -> int:
         return self.a["m"].shape[-1]
 
-    def _restricted(self, dofs: np.ndarray) -> StackedSystem:
+    def _sub_structure(self, dofs: np.ndarray) -> Structure:
+        st = self.structure
+        ns = self.n_dofs - st.n_internal  # internal states come last, and stay last
+        pick = lambda names: tuple(names[j] for j in dofs)
+        return dataclasses.replace(st, dofs=pick(st.dofs), dof_body=pick(st.dof_body),
+                                   dof_motion=pick(st.dof_motion), n_internal=int((dofs >= ns).sum()))
+
+    def _restricted(self, dofs: np.ndarray, structure: Structure) -> StackedSystem:
         arrays = {}
         for name, arr in self.a.items():
             for axis in _BY_DOF.get(name, ()):
                 arr = np.take(arr, dofs, axis=axis)
             arrays[name] = arr
-        st = self.structure
-        ns = self.n_dofs - st.n_internal  # internal states come last, and stay last
-        pick = lambda names: tuple(names[j] for j in dofs)
-        sub = dataclasses.replace(st, dofs=pick(st.dofs), dof_body=pick(st.dof_body), dof_motion=pick(st.dof_motion),
-                                  n_internal=int((dofs >= ns).sum()))
-        return StackedSystem(sub, arrays)
+        return StackedSystem(structure, arrays)
 
     @property
     def size(self) -> int:
