@@ -26,8 +26,9 @@ Two methods give the same ``H``:
     The residues come from LAPACK's real eigenvectors (a conjugate pair's ``x ± iy`` is two real
     columns) and one real LU factorisation, which also gives the condition estimate.
 
-    The modal result is checked: when the eigenvector matrix has a condition number above
-    ``MODAL_MAX_CONDITION`` (near-defective modes: critical damping, undamped rigid-body modes), or
+    The modal result is checked (:mod:`railvib.analysis.modal_check`): when the eigenvector matrix
+    has a condition number above ``MODAL_MAX_CONDITION`` (near-defective modes: critical damping,
+    undamped rigid-body modes), or
     when direct solves at six check frequencies (the grid's ends and the resonances the sum is most
     sensitive to) differ by more than ``MODAL_RTOL`` of the peak ``|H|`` (sampled where the modes
     peak), the function falls back to ``"direct"`` and says so in ``attrs``. A pair whose input does
