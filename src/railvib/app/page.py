@@ -242,7 +242,8 @@ class Explorer:
         self.request()
 
     def _sync(self) -> None:
-        """Sliders and fields show the design's values; the changed keys and the undo button follow."""
+        """Sliders and fields show the design's values; the undo button follows (the changed keys and the
+        modes: :meth:`_show_tables`)."""
         changed = set(self.design.changes)
         stale = [p for p in self._rows if p in changed or p in self._shown_changes or self._rows[p].shown is None]
         self._shown_changes = changed  # keys at the file's value show it since they were made
