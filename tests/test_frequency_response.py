@@ -310,3 +310,26 @@ def test_modal_factors_from_the_real_eigenvectors(symmetric):
     exact = np.linalg.cond(form.vectors)
     n = form.lam.size
     assert exact / (2 * n) <= form.condition <= 2 * n * exact
+
+
+def test_the_modal_sum_runs_on_the_parts_inputs_reach_and_outputs_read(monkeypatch):
+    from railvib.models.build import system as build_system
+
+    system = build_system("emu-trailer", plane="vertical")
+    out = system.output_set(["acceleration:carbody@12.5", "acceleration:transformer", "force:cooling-unit.mounts"])
+    cols = list(range(len(system.inputs)))
+    sub, _ = fr._observed_part(system, out, cols)
+    # the secondary suspension acts at the bogie centre: bogie pitch is a part of its own, read by no output
+    assert set(system.dofs) - set(sub.dofs) == {"bogie1.ry", "bogie2.ry"}
+    f = np.geomspace(0.5, 100.0, 800)
+    eigen_memo.clear()
+    h = fr.frf_array(system, None, out, f)
+    direct = fr.frf_array(system, None, out, f, method="direct")
+    peak = np.abs(direct).max(axis=2, keepdims=True)
+    assert np.abs(h - direct).max() / peak.max() < 1e-10
+    assert (np.abs(h - direct) / peak).max() < 1e-9
+    eigen_memo.clear()
+    monkeypatch.setattr(fr, "_observed_part", lambda s, o, c: (s, o))  # every DOF: the same numbers
+    whole = fr.frf_array(system, None, out, f)
+    assert (np.abs(h - whole) / peak).max() < 1e-12
+    eigen_memo.clear()

@@ -86,6 +86,7 @@ MODAL_RTOL = 1e-8
 """Largest discrepancy, relative to the peak ``|H|``, between modal and direct at the check frequencies."""
 
 _CHUNK_BYTES = 64 * 2**20  # memory per frequency block of intermediate arrays
+_PART_MAX_DOFS = 128  # systems up to this size are split into their connected parts (a few dense products)
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,6 +290,7 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
     the condition estimate needed anyway, ``R = (z_x − i z_y) / 2``. Where every pole is in a pair,
     ``L`` and ``z_x + i z_y`` are complex views of ``c VR`` and ``z``.
     """
+    system, outputs = _observed_part(system, outputs, cols)
     _, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = _first_order(system, outputs, cols)
     if lu is None:
         return basis, cond
@@ -310,6 +312,44 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
         rmag = np.abs(zc) * (1.0 - 0.5 * pair)
     return (basis, cond, *modal_check.check_scale(wr, wi, lk, np.abs(lc), rmag),
             *modal_sum.weights(lk, lc, zc, d, e))
+
+
+def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple[LinearSystem, OutputSet]:
+    """``system`` and ``outputs`` on the DOFs that carry the response: the connected parts of the M, C, K
+    coupling graph holding both a DOF the inputs ``cols`` act on and a DOF the outputs read.
+
+    A part the inputs do not reach stays at rest, and a part no output reads adds nothing, so the response
+    is the same on the smaller system (the vertical model's bogie pitch is its own part, read by no
+    carbody or unit output). Systems with internal states, and those over ``_PART_MAX_DOFS`` DOFs, keep
+    every DOF.
+    """
+    n = system.n
+    if system.n_internal or not 2 <= n <= _PART_MAX_DOFS:
+        return system, outputs
+    reach = ((system.m != 0) | (system.c != 0) | (system.k != 0)).astype(np.float32)
+    reach += reach.T + np.eye(n, dtype=np.float32)
+    for _ in range(max(1, (n - 1).bit_length())):  # paths of length 2, 4, 8, ...: every DOF its part reaches
+        reach = reach @ reach
+        np.minimum(reach, 1.0, out=reach)  # 0/1 again (no overflow, exact in float32)
+    part = reach.argmax(axis=1)  # each DOF's part: the least DOF index it reaches
+    loaded = (system.b0[:, cols] != 0).any(axis=1) | (system.b1[:, cols] != 0).any(axis=1)
+    read = ((outputs.sd != 0) | (outputs.sv != 0) | (outputs.sa != 0)).any(axis=0)
+    excited, observed = np.zeros(n, bool), np.zeros(n, bool)
+    excited[part[loaded]] = True
+    observed[part[read]] = True
+    keep = (excited & observed)[part]
+    if keep.all() or not keep.any():
+        return system, outputs
+    idx = keep.nonzero()[0]
+    pick = lambda names: tuple(names[j] for j in idx)
+    square = lambda a: a.take(idx, 0).take(idx, 1)
+    sub = LinearSystem(pick(system.dofs), pick(system.dof_body), pick(system.dof_motion),
+                       square(system.m), square(system.c), square(system.k),
+                       system.inputs, system.b0.take(idx, 0), system.b1.take(idx, 0), bodies=system.bodies,
+                       carbody_length=system.carbody_length)
+    out = OutputSet(outputs.names, outputs.quantities, outputs.sd.take(idx, 1), outputs.sv.take(idx, 1),
+                    outputs.sa.take(idx, 1), outputs.td, outputs.tv)
+    return sub, out
 
 
 def _real_modes(a: np.ndarray) -> tuple:
