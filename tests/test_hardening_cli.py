@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import shlex
 import signal
 import stat
@@ -203,13 +204,28 @@ def test_ctrl_c_in_sweep_says_what_is_kept_and_resume_goes_on(tmp_path, capsys, 
         return real(plan, start, stop)
 
     monkeypatch.setattr(runner, "evaluate_chunk", third_is_interrupted)
-    status, _, err = _run(capsys, ["sweep", str(study), "-o", str(out), "--chunk-size", "13", "--no-progress"])
+    # one thread: the chunks one after the other, so exactly the first two are kept
+    status, _, err = _run(capsys, ["sweep", str(study), "-o", str(out), "--chunk-size", "13", "--no-progress",
+                                   "--threads", "1"])
     assert status == 130 and err.count("\n") == 1
     assert err.startswith("railvib: interrupted: 2 of 4 chunks kept in ") and "--resume" in err
     monkeypatch.setattr(runner, "evaluate_chunk", real)
     status, _, _ = _run(capsys, ["sweep", str(study), "-o", str(out), "--chunk-size", "13", "--resume",
                                  "--no-progress"])
     assert status == 0 and out.is_file()
+    # on two threads the chunks in flight when it stops are not kept; what was kept is said, and resumed
+    calls.clear()
+    monkeypatch.setattr(runner, "evaluate_chunk", third_is_interrupted)
+    two = tmp_path / "two.nc"
+    status, _, err = _run(capsys, ["sweep", str(study), "-o", str(two), "--chunk-size", "13", "--no-progress",
+                                   "--threads", "2"])
+    assert status == 130 and err.count("\n") == 1
+    assert re.match(r"railvib: interrupted: [0-3] of 4 chunks kept in ", err) and "--resume" in err
+    monkeypatch.setattr(runner, "evaluate_chunk", real)
+    assert _run(capsys, ["sweep", str(study), "-o", str(two), "--chunk-size", "13", "--resume", "--no-progress"])[0] == 0
+    from railvib.sweep import load_result
+
+    np.testing.assert_array_equal(load_result(two)["carbody_peak"].values, load_result(out)["carbody_peak"].values)
     _one_error(capsys, ["sweep", str(study), "-o", str(tmp_path / "t.nc"), "--chunk-size", "0"], "--chunk-size 0")
 
 

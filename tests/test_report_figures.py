@@ -374,3 +374,26 @@ def test_no_fork_in_a_daemonic_process(monkeypatch):
         d.add(dict(list(_small_sections(4)[0].figures.items()) + list(_small_sections(4)[1].figures.items())))
         d.start()
         assert d._procs == []
+
+
+def test_work_done_in_process_raises_its_error_when_asked_for():
+    # another thread running: no fork, the work runs now; its error comes when its value is asked for,
+    # as it does from a forked process (the report's other sections go on meanwhile)
+    import threading
+
+    from railvib.errors import SpecError
+    from railvib.report.figures import FigureDrawer
+
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait, args=(30,))
+    other.start()
+    try:
+        with FigureDrawer(enabled=False) as d:
+            bad = d.compute(lambda: (_ for _ in ()).throw(SpecError("key x: bad")), "an error")
+            ok = d.compute(lambda: 42, "a value")
+            assert ok() == 42
+            with pytest.raises(SpecError, match="key x: bad"):
+                bad()
+    finally:
+        stop.set()
+        other.join()

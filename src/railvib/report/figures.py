@@ -260,8 +260,17 @@ class FigureDrawer:
         private folder), or raises the exception it raised (:class:`AnalysisError` naming ``what`` if the
         process died)."""
         if not (cores() > 1 and _forkable()):
-            value = work()
-            return lambda: value
+            try:
+                value = work()
+            except Exception as exc:  # noqa: BLE001 - raised when the value is asked for, as when forked
+                failure = exc
+            else:
+                return lambda: value
+
+            def fail():
+                raise failure
+
+            return fail
         import pickle
 
         ctx = _fork_context()
