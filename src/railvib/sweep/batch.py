@@ -10,8 +10,8 @@ broadcasts ``eigh``, ``eig`` and ``solve`` over stacks):
   the modal sum is taken per conjugate pair in real arithmetic,
   ``(a + iωb) / (|λ|² − ω² − 2iω Re λ)``. Each point is checked against direct solves at a few
   frequencies and recomputed by direct solves where they differ by more than ``MODAL_RTOL`` of its peak;
-- the peak of a frequency response (``frf_peak``): the modal sum only on the frequency segments whose
-  bound reaches the peak, which is still the grid's maximum;
+- the peak of a frequency response (``frf_peak``, :mod:`railvib.sweep.peak`): the modal sum only on the
+  frequency segments whose bound reaches the peak, which is still the grid's maximum;
 - responses to given inputs on the DOFs those inputs reach (:func:`reached_dofs`);
 - static deflection: ``K_static x = f_gravity``;
 - impact: the exact first-order-hold recursion of the diagonal modal system.
@@ -33,7 +33,6 @@ RIGID_TOL_HZ = 1e-6
 _BLOCK = 2_000_000  # elements of the (points, frequencies, modes) intermediates per block
 _CACHE = 262_144  # elements of the modal-sum intermediates per inner block (fewer Python steps, in L2/L3)
 _N_CHECK = 6
-_SEGMENT = 16  # grid frequencies per segment of the peak search (frf_peak)
 
 
 def _t(a: np.ndarray) -> np.ndarray:
@@ -58,25 +57,6 @@ def _solve_eigenvectors(lam: np.ndarray, v: np.ndarray, b: np.ndarray) -> np.nda
     down = np.roll(x, 1, axis=1)  # x_{j-1} at row j
     f, sc = first[:, :, None], second[:, :, None]
     return np.where(f, 0.5 * (x - 1j * up), np.where(sc, 0.5 * (down + 1j * x), x + 0j))
-
-
-def _pair_sum(terms: tuple, w: np.ndarray) -> np.ndarray:
-    """H (S, L) at the frequencies ``w`` (S, L) of rows whose pair terms ``(β, α, c, d, D, E)`` are (S, K)
-    (and (S,) for the direct terms D, E): ``Σ (β + iωα) / (c − ω² + iωd) + D + iωE``."""
-    beta, alpha, c, dd, d0, e0 = terms
-    den_r = c[:, None, :] - (w * w)[..., None]
-    den_i = dd[:, None, :] * w[..., None]
-    g = den_r * den_r
-    g += den_i * den_i
-    np.reciprocal(g, out=g)
-    den_r *= g
-    den_i *= g
-    coef = np.stack([beta, alpha], axis=-1)  # (S, K, 2)
-    pr, pi = den_r @ coef, den_i @ coef
-    h = np.empty(w.shape, complex)
-    h.real = pr[..., 0] + w * pi[..., 1] + d0.real[:, None]
-    h.imag = w * (pr[..., 1] + e0.real[:, None]) - pi[..., 0] + d0.imag[:, None]
-    return h
 
 
 def reached_dofs(pattern: Coupling, inputs: tuple[int, ...]) -> np.ndarray:
@@ -342,61 +322,11 @@ class StackedSystem:
 
     def frf_peak(self, o: int, i: int, omega: np.ndarray) -> tuple[np.ndarray, int]:
         """``max |H|`` over the grid ``omega`` per point, as ``frf_reduce(o, i, omega, max |H|)`` gives it, and
-        the count of direct fallbacks; the modal sum is taken only where the peak can be.
+        the count of direct fallbacks: :func:`railvib.sweep.peak.grid_peak` on the DOFs ``i`` reaches."""
+        from railvib.sweep.peak import grid_peak
 
-        On each segment of :data:`_SEGMENT` grid frequencies a pair's ``|β + iωα| / |c − ω² + iωd|`` is at
-        most its numerator at the segment's top over its denominator's least value (a quadratic in ω²); their
-        sum and the direct term bound ``|H|`` there. ``|H|`` taken exactly at the grid frequencies next to
-        each pole is a lower bound of the peak, and the segments whose bound lies below it cannot hold it: the
-        others are summed on every frequency. The result is the grid's maximum, not an estimate. The modal
-        sum is checked against direct solves as :meth:`frf_combine` checks it.
-        """
         part = self.part((i,))
-        if part is not self:
-            return part.frf_peak(o, i, omega)
-        omega = np.asarray(omega, float)
-        nf = omega.size
-        if nf < 4 * _SEGMENT or not np.all(np.diff(omega) > 0):
-            return self.frf_reduce(o, i, omega, lambda h: np.abs(h).max(axis=1))
-        ca, cb, cc, cd, d, e = self._pair_terms(o, i)
-        bsz, kk = ca.shape
-        starts = np.arange(0, nf, _SEGMENT)
-        seg = np.minimum(starts[:, None] + np.arange(_SEGMENT), nf - 1)  # (segments, _SEGMENT) grid indices
-        lo2, hi = omega[starts] ** 2, omega[seg[:, -1]]
-        check = np.unique(np.linspace(0, nf - 1, min(_N_CHECK, nf)).round().astype(int))
-        out = np.empty(bsz)
-        fallbacks = 0
-        step = max(1, _BLOCK // max(1, starts.size * kk))
-        for s0 in range(0, bsz, step):
-            sl = slice(s0, min(bsz, s0 + step))
-            terms = (ca[sl], cb[sl], cc[sl], cd[sl], d[sl], e[sl])
-            b, c_, dd = cb[sl, None, :], cc[sl, None, :], cd[sl, None, :]
-            x = np.clip(c_ - 0.5 * dd * dd, lo2[:, None], hi[:, None] ** 2)  # least |den|² at ω² = x
-            with np.errstate(divide="ignore", invalid="ignore"):
-                bound = (np.sqrt(ca[sl, None, :] ** 2 + (hi[:, None] * b) ** 2)
-                         / np.sqrt((c_ - x) ** 2 + dd * dd * x)).sum(axis=-1)
-            bound += (np.abs(d[sl]) + np.abs(e[sl].real))[:, None] * np.maximum(hi, 1.0)[None, :]
-            near = np.searchsorted(omega, np.sqrt(np.abs(cc[sl])))  # the grid frequencies next to each pole
-            probe = np.concatenate([np.clip(near, 0, nf - 1), np.clip(near - 1, 0, nf - 1),
-                                    np.broadcast_to(check, (near.shape[0], check.size))], axis=1)
-            hp = _pair_sum(terms, omega[probe])
-            low = np.abs(hp).max(axis=1)
-            rows, segs = np.nonzero(~(bound < low[:, None] * (1 - 1e-9)))  # NaN bounds are summed too
-            peak = low.copy()
-            for r0 in range(0, rows.size, max(1, _CACHE // (_SEGMENT * kk))):
-                r, g = rows[r0:r0 + _CACHE // (_SEGMENT * kk)], segs[r0:r0 + _CACHE // (_SEGMENT * kk)]
-                hs = _pair_sum(tuple(t[r] for t in terms), omega[seg[g]])
-                np.maximum.at(peak, r, np.abs(hs).max(axis=1))
-            ref = self.frf_direct(o, i, omega[check], sl)
-            diff = np.abs(hp[:, -check.size:] - ref).max(axis=1)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                rel = np.where(peak > 0, diff / peak, np.where(diff > 0, np.inf, 0.0))
-            bad = ~(np.nan_to_num(rel, nan=np.inf) <= MODAL_RTOL)
-            if bad.any():
-                peak[bad] = np.abs(self.frf_direct(o, i, omega, np.flatnonzero(bad) + s0)).max(axis=1)
-                fallbacks += int(bad.sum())
-            out[sl] = peak
-        return out, fallbacks
+        return grid_peak(part, o, i, np.asarray(omega, float))
 
     def frf_direct(self, o: int, i: int, omega: np.ndarray, points: slice | np.ndarray = slice(None)) -> np.ndarray:
         """H (B', nf) by direct solves of ``(K + iωC − ω²M) X = B0 + iωB1`` (the reference path).
