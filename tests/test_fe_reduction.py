@@ -98,7 +98,7 @@ def test_craig_bampton_fixed_interface_modes_aside_equal_those_computed_in_proce
 
     rows = interface(5)
     forked = craig_bampton(MODEL, rows, 6)
-    monkeypatch.setattr(aside, "_fork_context", lambda: None)
+    monkeypatch.setattr(aside, "can_fork", lambda: False)
     here = craig_bampton(MODEL, rows, 6)
     np.testing.assert_allclose(here.fixed_interface_hz, forked.fixed_interface_hz, rtol=1e-10)
     np.testing.assert_allclose(here.stiffness, forked.stiffness, rtol=1e-10, atol=1e-10 * np.abs(here.stiffness).max())

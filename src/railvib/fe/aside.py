@@ -18,32 +18,10 @@ from __future__ import annotations
 
 import os
 import signal
-import threading
 import time
 from collections.abc import Callable
 
-
-def _cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
-def _daemon() -> bool:
-    """Whether this is a daemonic process (a pool or cluster worker), which may not have children."""
-    import multiprocessing as mp
-
-    return bool(mp.current_process().daemon)
-
-
-def _fork_context():
-    import multiprocessing as mp
-
-    try:
-        return mp.get_context("fork")
-    except ValueError:  # no fork on this platform
-        return None
+from railvib.forking import can_fork, cores, fork_context
 
 
 class Aside:
@@ -69,8 +47,8 @@ class Aside:
         self.fork_cpu = time.process_time()
         self.answer_cpu: dict[int, float] = {}
         self.asked_cpu: dict[int, float] = {}
-        ctx = _fork_context()
-        if ctx is None or _cores() < 2 or threading.active_count() != 1 or _daemon():
+        ctx = fork_context()
+        if cores() < 2 or not can_fork():
             return
         import sys
 

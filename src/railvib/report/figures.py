@@ -29,13 +29,15 @@ import shutil
 import signal
 import sys
 import tempfile
-import threading
 import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Self
 
 from railvib.errors import AnalysisError
+from railvib.forking import can_fork as _forkable
+from railvib.forking import cores
+from railvib.forking import fork_context as _fork_context
 
 MIN_POOL_JOBS = 3
 """A worker is forked only for at least this many figures: forking and importing matplotlib in the
@@ -44,31 +46,6 @@ DPI = 100
 PNG_LEVEL = 3
 """zlib level of the PNGs: the same pixels as the default 6, in 6 % more bytes and a fifth of the
 encoding time (about 50 ms a figure)."""
-
-
-def cores() -> int:
-    """CPU cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
-def _fork_context():
-    import multiprocessing as mp
-
-    try:
-        return mp.get_context("fork")
-    except ValueError:  # no fork on this platform
-        return None
-
-
-def _forkable() -> bool:
-    """A process may be forked here: no other thread runs (a fork copies their locks), the platform forks,
-    and this process is not a daemonic one (a pool's or cluster's worker may have no children)."""
-    import multiprocessing as mp
-
-    return threading.active_count() == 1 and not mp.current_process().daemon and _fork_context() is not None
 
 
 def draw(build: Callable[[], object], path: Path) -> None:

@@ -11,7 +11,6 @@ without Python's lock, so two cores evaluate two chunks at once.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -92,11 +91,9 @@ MAX_THREADS = 16
 
 def default_threads() -> int:
     """Threads of an in-process sweep: the cores this process may run on, at most :data:`MAX_THREADS`."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        cores = os.cpu_count() or 1
-    return max(1, min(cores, MAX_THREADS))
+    from railvib.forking import cores
+
+    return max(1, min(cores(), MAX_THREADS))
 
 
 def _in_process(plan: Plan, todo: list[tuple[int, int]], threads: int):
