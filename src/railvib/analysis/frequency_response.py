@@ -69,6 +69,7 @@ import xarray as xr
 
 from railvib.analysis import eigen_memo, modal_check, modal_sum
 from railvib.analysis.modal_check import MODAL_ZERO
+from railvib.core.coupling import connected_parts
 from railvib.core.system import LinearSystem, OutputSet
 from railvib.errors import AnalysisError, ModelError
 
@@ -326,12 +327,7 @@ def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) ->
     n = system.n
     if system.n_internal or not 2 <= n <= _PART_MAX_DOFS:
         return system, outputs
-    reach = ((system.m != 0) | (system.c != 0) | (system.k != 0)).astype(np.float32)
-    reach += reach.T + np.eye(n, dtype=np.float32)
-    for _ in range(max(1, (n - 1).bit_length())):  # paths of length 2, 4, 8, ...: every DOF its part reaches
-        reach = reach @ reach
-        np.minimum(reach, 1.0, out=reach)  # 0/1 again (no overflow, exact in float32)
-    part = reach.argmax(axis=1)  # each DOF's part: the least DOF index it reaches
+    part = connected_parts((system.m != 0) | (system.c != 0) | (system.k != 0))
     loaded = (system.b0[:, cols] != 0).any(axis=1) | (system.b1[:, cols] != 0).any(axis=1)
     read = ((outputs.sd != 0) | (outputs.sv != 0) | (outputs.sa != 0)).any(axis=0)
     excited, observed = np.zeros(n, bool), np.zeros(n, bool)

@@ -27,6 +27,7 @@ from collections.abc import Callable
 import numpy as np
 
 from railvib.analysis.frequency_response import MODAL_RTOL
+from railvib.core.coupling import connected_parts
 from railvib.sweep.assembly import Coupling, Structure
 
 RIGID_TOL_HZ = 1e-6
@@ -67,14 +68,10 @@ def reached_dofs(pattern: Coupling, inputs: tuple[int, ...]) -> np.ndarray:
     or B1 acts on a DOF. The DOFs outside are not excited at any frequency, so a response to these inputs
     is the same on the smaller system.
     """
-    coupling, loaded = pattern.links, pattern.loaded
-    link = coupling | coupling.T | np.eye(coupling.shape[0], dtype=bool)
-    seen = loaded[:, list(inputs)].any(axis=1)
-    while True:
-        grown = link[:, seen].any(axis=1)
-        if (grown == seen).all():
-            return np.flatnonzero(seen)
-        seen = grown
+    part = connected_parts(pattern.links)
+    excited = np.zeros(part.size, bool)
+    excited[part[pattern.loaded[:, list(inputs)].any(axis=1)]] = True
+    return np.flatnonzero(excited[part])
 
 
 _BY_DOF = {  # the axes of each stacked array that run over the DOFs

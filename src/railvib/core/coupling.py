@@ -1,0 +1,25 @@
+"""The connected parts of a system's coupling graph.
+
+Two DOFs are linked when M, C or K has an entry between them; a part is a set of DOFs linked to one
+another and to nothing else. A response to inputs acting on one part is zero on the others, so analyses
+may solve the parts that matter on their own (:func:`railvib.analysis.frequency_response.frf_array`,
+:meth:`railvib.sweep.batch.StackedSystem.part`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def connected_parts(links: np.ndarray) -> np.ndarray:
+    """Each DOF's part (n,): the least index of the DOFs it is linked to, directly or through others.
+
+    ``links`` (n, n) bool: an entry of M, C or K between two DOFs (either direction).
+    """
+    n = links.shape[0]
+    reach = links.astype(np.float32)
+    reach += reach.T + np.eye(n, dtype=np.float32)
+    for _ in range(max(1, (n - 1).bit_length())):  # paths of length 2, 4, 8, ...: every DOF its part reaches
+        reach = reach @ reach
+        np.minimum(reach, 1.0, out=reach)  # 0/1 again (no overflow, exact in float32)
+    return reach.argmax(axis=1)
