@@ -196,6 +196,21 @@ class FigureDrawer:
             raise AnalysisError(f"figure {name!r}: not drawn; a figure worker ended with exit code {codes or '?'}")
         return png
 
+    def _fork(self, body: Callable[[], None]):
+        """Start ``body()`` in a forked process with the default Ctrl-C and SIGTERM handlers (it ends with
+        the caller); the process is joined by :meth:`close`."""
+        def run():
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            body()
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        proc = _fork_context().Process(target=run, daemon=True)
+        proc.start()
+        self._procs.append(proc)
+        return proc
+
     def aside(self, work: Callable[[], object], what: str):
         """Run ``work()`` in a forked process beside the caller (where forking is possible and the drawer
         draws in workers at all; else now, in this process). Returns a callable that waits for it and
@@ -203,23 +218,16 @@ class FigureDrawer:
         if not self._can_fork():
             work()
             return lambda: None
-        ctx = _fork_context()
         err = self._workdir() / f"aside-{len(self._procs)}.error"
 
         def run():
-            signal.signal(signal.SIGINT, signal.SIG_DFL)
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
             try:
                 work()
             except BaseException as exc:  # noqa: BLE001 - reported to the parent as one line
                 err.write_text(f"{type(exc).__name__}: {exc}", encoding="utf-8")
                 os._exit(1)
 
-        sys.stdout.flush()
-        sys.stderr.flush()
-        proc = ctx.Process(target=run, daemon=True)
-        proc.start()
-        self._procs.append(proc)
+        proc = self._fork(run)
 
         def wait() -> None:
             proc.join()
@@ -250,12 +258,9 @@ class FigureDrawer:
             return fail
         import pickle
 
-        ctx = _fork_context()
         out = self._workdir() / f"compute-{len(self._procs)}.pickle"
 
         def run():
-            signal.signal(signal.SIGINT, signal.SIG_DFL)
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
             try:
                 data = pickle.dumps((True, work()), protocol=pickle.HIGHEST_PROTOCOL)
             except Exception as exc:  # noqa: BLE001 - raised again in the parent
@@ -267,11 +272,7 @@ class FigureDrawer:
             part.write_bytes(data)
             os.replace(part, out)
 
-        sys.stdout.flush()
-        sys.stderr.flush()
-        proc = ctx.Process(target=run, daemon=True)
-        proc.start()
-        self._procs.append(proc)
+        proc = self._fork(run)
 
         def wait():
             proc.join()
