@@ -84,15 +84,15 @@ def make_plan(study: Study) -> Plan:
     """
     import dataclasses
 
-    key = (study_digest(study), hashlib.sha256(repr(study.vehicle).encode()).hexdigest(), study.plane,
-           study.speed_kmh)
+    vehicle = hashlib.sha256(repr(study.vehicle).encode()).hexdigest()
+    key = (study_digest(study), vehicle, study.plane, study.speed_kmh)
     with _models_lock:
         known = _PLANS.get(key)
         if known is not None:
             _PLANS.move_to_end(key)
     if known is not None:
         return known if known.study is study else dataclasses.replace(known, study=study)
-    plan = _new_plan(study)
+    plan = _new_plan(study, vehicle)
     with _models_lock:
         _PLANS[key] = plan
         while len(_PLANS) > _PLANS_MAX:
@@ -100,7 +100,8 @@ def make_plan(study: Study) -> Plan:
     return plan
 
 
-def _new_plan(study: Study) -> Plan:
+def _new_plan(study: Study, vehicle: str) -> Plan:
+    """The plan of ``study`` (``vehicle``: the digest of its vehicle, for the value checks)."""
     from railvib.analysis.modes import modal_analysis
     from railvib.models.build import system as build_system
 
@@ -118,7 +119,6 @@ def _new_plan(study: Study) -> Plan:
     bundles: dict = {}
     affine, probes = classify_keys(spec, study.keys, study.values, needs, bundles)
     bad: list[dict] = []
-    vehicle = hashlib.sha256(repr(spec).encode()).hexdigest()
     for key, vals, is_affine in zip(study.keys, study.values, affine):
         reasons = {}
         if is_affine:  # field checks of an affine key (a mass, a stiffness) do not involve other keys
