@@ -318,9 +318,9 @@ def test_the_modal_sum_runs_on_the_parts_inputs_reach_and_outputs_read(monkeypat
     system = build_system("emu-trailer", plane="vertical")
     out = system.output_set(["acceleration:carbody@12.5", "acceleration:transformer", "force:cooling-unit.mounts"])
     cols = list(range(len(system.inputs)))
-    sub, _ = fr._observed_part(system, out, cols)
+    kept = fr._observed_part(system, out, cols)
     # the secondary suspension acts at the bogie centre: bogie pitch is a part of its own, read by no output
-    assert set(system.dofs) - set(sub.dofs) == {"bogie1.ry", "bogie2.ry"}
+    assert set(system.dofs) - {system.dofs[i] for i in kept} == {"bogie1.ry", "bogie2.ry"}
     f = np.geomspace(0.5, 100.0, 800)
     eigen_memo.clear()
     h = fr.frf_array(system, None, out, f)
@@ -329,7 +329,7 @@ def test_the_modal_sum_runs_on_the_parts_inputs_reach_and_outputs_read(monkeypat
     assert np.abs(h - direct).max() / peak.max() < 1e-10
     assert (np.abs(h - direct) / peak).max() < 1e-9
     eigen_memo.clear()
-    monkeypatch.setattr(fr, "_observed_part", lambda s, o, c: (s, o))  # every DOF: the same numbers
+    monkeypatch.setattr(fr, "_observed_part", lambda s, o, c: None)  # every DOF: the same numbers
     whole = fr.frf_array(system, None, out, f)
     assert (np.abs(h - whole) / peak).max() < 1e-12
     eigen_memo.clear()

@@ -69,7 +69,7 @@ import xarray as xr
 
 from railvib.analysis import eigen_memo, modal_check, modal_sum
 from railvib.analysis.modal_check import MODAL_ZERO
-from railvib.core.coupling import connected_parts
+from railvib.core import coupling
 from railvib.core.system import LinearSystem, OutputSet
 from railvib.errors import AnalysisError, ModelError
 
@@ -78,6 +78,8 @@ _sygvd, _geev_f, _getrf, _getrs, _gecon, _lange = (_lapack.dsygvd, _lapack.dgeev
                                                    _lapack.dgecon, _lapack.dlange)
 
 __all__ = ["MODAL_MAX_CONDITION", "MODAL_RTOL", "MODAL_ZERO", "ModalForm", "frequency_response", "frf_array", "modal_form"]
+
+_max = np.maximum.reduce  # ndarray.max without its Python wrapper
 
 MODAL_MAX_CONDITION = 1e8
 """Largest condition number of the (column-normalised) eigenvector matrix the modal method accepts
@@ -124,13 +126,24 @@ class ModalForm:
 
 
 def _is_symmetric(a: np.ndarray) -> bool:
-    return bool((a == a.T).all() or np.abs(a - a.T).max() <= 1e-12 * max(np.abs(a).max(), 1e-300))
+    """Symmetric to 1e-12 of the largest entry (assembled matrices carry rounding in their off-diagonals)."""
+    if (a == a.T).all():
+        return True
+    asym = a - a.T
+    return bool(_max(np.abs(asym, out=asym), axis=None) <= 1e-12 * max(_max(np.abs(a), axis=None), 1e-300))
 
 
-def _first_order(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple:
+def _first_order(system: LinearSystem, out: OutputSet, cols: list[int], idx: np.ndarray | None = None) -> tuple:
     """The real first-order form ``a, b, c, d, e`` the modes diagonalise, its basis, and the modes of
-    ``a`` (:func:`_real_modes`), remembered by the content of the matrices they come from."""
-    form = _undamped_first_order(system, out, cols)
+    ``a`` (:func:`_real_modes`), remembered by the content of the matrices they come from.
+
+    ``idx``: the DOFs the undamped-mode form keeps (:func:`_observed_part`); ``None`` for all. The
+    state-space form (M or K not symmetric) keeps every DOF.
+    """
+    if system.n_internal:
+        form = _undamped_first_order_internal(system, out, cols)
+    else:
+        form = _undamped_first_order(*_part_arrays(system, out, cols, idx))
     if form is not None:
         return (*form, "undamped modes")
     sub = OutputSet(out.names, out.quantities, out.sd, out.sv, out.sa, out.td[:, cols], out.tv[:, cols])
@@ -140,29 +153,36 @@ def _first_order(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple
     return a, ss.b / scale[:, None], ss.c * scale[None, :], ss.d, ss.e, modes, "state space"
 
 
-def _undamped_first_order(system: LinearSystem, out: OutputSet, cols: list[int]):
+def _part_arrays(system: LinearSystem, out: OutputSet, cols: list[int], idx: np.ndarray | None) -> tuple:
+    """``M, C, K, B0, B1`` and the outputs' ``Sd, Sv, Sa, Td, Tv`` on the DOFs ``idx`` (all for ``None``)
+    and the input columns ``cols``."""
+    m, c, k, b0, b1, sd, sv, sa, td, tv = (system.m, system.c, system.k, system.b0, system.b1,
+                                           out.sd, out.sv, out.sa, out.td, out.tv)
+    if cols != list(range(b0.shape[1])):
+        b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
+    if idx is not None:
+        m, c, k = m.take(idx, 0).take(idx, 1), c.take(idx, 0).take(idx, 1), k.take(idx, 0).take(idx, 1)
+        b0, b1, sd, sv, sa = b0.take(idx, 0), b1.take(idx, 0), sd.take(idx, 1), sv.take(idx, 1), sa.take(idx, 1)
+    return m, c, k, b0, b1, sd, sv, sa, td, tv
+
+
+def _undamped_first_order(m, c, k, b0, b1, sd, sv, sa, td, tv):
     """Scaled first-order form in undamped modal coordinates and its modes, or ``None`` if M, K are
-    unsuitable."""
-    if system.n_internal:
-        return _undamped_first_order_internal(system, out, cols)
-    m, c, k = system.m, system.c, system.k
-    try:  # the undamped modes and the complex modes of the state matrix they give, in one memory
-        w2, phi, s, cm, a, *modes = eigen_memo.memo("undamped and complex modes", (m, c, k),
-                                                    lambda: _undamped_modes(m, c, k))
+    unsuitable (arguments: :func:`_part_arrays`)."""
+    try:  # remembered with the operands they give (frf_array), not on their own: one memory, one key
+        w2, phi, s, cm, a, *modes = _undamped_modes(m, c, k)
     except np.linalg.LinAlgError:  # M not positive definite
         return None
     if a is None:
         return None
-    b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
-    if cols != list(range(b0.shape[1])):
-        b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
-    n, p = phi.shape[0], out.sd.shape[0]
+    n, p, nm = phi.shape[0], sd.shape[0], b0.shape[1]
     # b = [S p1; p0 − ΦᵀCΦ p1], c = [(dd − da Ω²) / S, dv − da ΦᵀCΦ]: written in place, the same
     # operations in the same order as the expressions
-    p0, p1 = phi.T @ b0, phi.T @ b1
-    dva = np.concatenate((out.sd, out.sv, out.sa)) @ phi
+    p01 = phi.T @ np.concatenate((b0, b1), axis=1)
+    p0, p1 = p01[:, :nm], p01[:, nm:]
+    dva = np.concatenate((sd, sv, sa)) @ phi
     dd, dv, da = dva[:p], dva[p:2 * p], dva[2 * p:]
-    b = np.empty((2 * n, p0.shape[1]))
+    b = np.empty((2 * n, nm))
     np.multiply(s[:, None], p1, out=b[:n])
     bv = b[n:]
     np.matmul(cm, p1, out=bv)
@@ -192,7 +212,8 @@ def _undamped_modes(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> tuple:
         raise np.linalg.LinAlgError(f"dsygvd failed (info={info}): M is not positive definite")
     n = m.shape[0]
     omega = np.sqrt(np.maximum(w2, 0.0))
-    s = np.where(omega > 1e-9 * max(omega.max(), 1e-300), omega, 1.0)  # rigid-body modes stay unscaled
+    # rigid-body modes stay unscaled (dsygvd's eigenvalues ascend: the last is the largest)
+    s = np.where(omega > 1e-9 * max(omega[-1], 1e-300), omega, 1.0)
     cm = phi.T @ c @ phi
     a = np.zeros((2 * n, 2 * n))
     flat = a.reshape(-1)
@@ -291,8 +312,8 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
     the condition estimate needed anyway, ``R = (z_x − i z_y) / 2``. Where every pole is in a pair,
     ``L`` and ``z_x + i z_y`` are complex views of ``c VR`` and ``z``.
     """
-    system, outputs = _observed_part(system, outputs, cols)
-    _, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = _first_order(system, outputs, cols)
+    _, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = _first_order(system, outputs, cols,
+                                                                     _observed_part(system, outputs, cols))
     if lu is None:
         return basis, cond
     z = _getrs(lu, piv, b)[0]
@@ -315,9 +336,9 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
             *modal_sum.weights(lk, lc, zc, d, e))
 
 
-def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple[LinearSystem, OutputSet]:
-    """``system`` and ``outputs`` on the DOFs that carry the response: the connected parts of the M, C, K
-    coupling graph holding both a DOF the inputs ``cols`` act on and a DOF the outputs read.
+def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> np.ndarray | None:
+    """The DOFs that carry the response (ascending indices), or ``None`` for all: the connected parts of
+    the M, C, K coupling graph holding both a DOF the inputs ``cols`` act on and a DOF the outputs read.
 
     A part the inputs do not reach stays at rest, and a part no output reads adds nothing, so the response
     is the same on the smaller system (the vertical model's bogie pitch is its own part, read by no
@@ -326,26 +347,20 @@ def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) ->
     """
     n = system.n
     if system.n_internal or not 2 <= n <= _PART_MAX_DOFS:
-        return system, outputs
-    part = connected_parts((system.m != 0) | (system.c != 0) | (system.k != 0))
-    loaded = (system.b0[:, cols] != 0).any(axis=1) | (system.b1[:, cols] != 0).any(axis=1)
-    read = ((outputs.sd != 0) | (outputs.sv != 0) | (outputs.sa != 0)).any(axis=0)
-    excited, observed = np.zeros(n, bool), np.zeros(n, bool)
-    excited[part[loaded]] = True
-    observed[part[read]] = True
-    keep = (excited & observed)[part]
-    if keep.all() or not keep.any():
-        return system, outputs
-    idx = keep.nonzero()[0]
-    pick = lambda names: tuple(names[j] for j in idx)
-    square = lambda a: a.take(idx, 0).take(idx, 1)
-    sub = LinearSystem(pick(system.dofs), pick(system.dof_body), pick(system.dof_motion),
-                       square(system.m), square(system.c), square(system.k),
-                       system.inputs, system.b0.take(idx, 0), system.b1.take(idx, 0), bodies=system.bodies,
-                       carbody_length=system.carbody_length)
-    out = OutputSet(outputs.names, outputs.quantities, outputs.sd.take(idx, 1), outputs.sv.take(idx, 1),
-                    outputs.sa.take(idx, 1), outputs.td, outputs.tv)
-    return sub, out
+        return None
+    # any() is True for a non-zero entry (NaN included), as ``!= 0`` is
+    links = np.concatenate((system.m, system.c, system.k)).reshape(3, n, n).any(axis=0)
+    b0, b1 = system.b0, system.b1
+    if cols != list(range(b0.shape[1])):
+        b0, b1 = b0[:, cols], b1[:, cols]
+    ends = np.empty((n, 2), np.float32)  # the DOFs the inputs load and those the outputs read
+    ends[:, 0] = np.concatenate((b0, b1), axis=1).any(axis=1)
+    ends[:, 1] = np.concatenate((outputs.sd, outputs.sv, outputs.sa)).any(axis=0)
+    keep = (coupling.reach(links) @ ends).all(axis=1)  # the part reaches both
+    kept = np.count_nonzero(keep)
+    if kept == 0 or kept == n:
+        return None
+    return keep.nonzero()[0]
 
 
 def _real_modes(a: np.ndarray) -> tuple:

@@ -16,10 +16,16 @@ def connected_parts(links: np.ndarray) -> np.ndarray:
 
     ``links`` (n, n) bool: an entry of M, C or K between two DOFs (either direction).
     """
+    return reach(links).argmax(axis=1)
+
+
+def reach(links: np.ndarray) -> np.ndarray:
+    """Which DOFs each DOF reaches (n, n), 1.0 or 0.0 (float32, symmetric): itself and the DOFs
+    linked to it, directly or through others; ``links`` as for :func:`connected_parts`."""
     n = links.shape[0]
-    reach = links.astype(np.float32)
-    reach += reach.T + np.eye(n, dtype=np.float32)
+    r = links.astype(np.float32)
+    r += r.T + np.eye(n, dtype=np.float32)
     for _ in range(max(1, (n - 1).bit_length())):  # paths of length 2, 4, 8, ...: every DOF its part reaches
-        reach = reach @ reach
-        np.minimum(reach, 1.0, out=reach)  # 0/1 again (no overflow, exact in float32)
-    return reach.argmax(axis=1)
+        r = r @ r
+        np.minimum(r, 1.0, out=r)  # 0/1 again (no overflow, exact in float32)
+    return r
