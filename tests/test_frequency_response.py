@@ -59,6 +59,14 @@ def network(n: int, seed: int, n_inputs: int = 2, extra_links: int | None = None
     return _system(m, c, k, b0, b1, [Input(f"track{j}", "displacement") for j in range(n_inputs)])
 
 
+def full_mass(s: LinearSystem, seed: int = 0) -> LinearSystem:
+    """``s`` in the coordinates ``q = T q'`` of a random, well-conditioned ``T``: the same modes with a full
+    mass matrix (as an FE carbody reduced by Guyan or Craig–Bampton has)."""
+    n = s.n
+    t = np.eye(n) + 0.3 * np.random.default_rng(seed).normal(size=(n, n)) / np.sqrt(n)
+    return _system(t.T @ s.m @ t, t.T @ s.c @ t, t.T @ s.k @ t, t.T @ s.b0, t.T @ s.b1, s.inputs)
+
+
 def mixed_outputs(s: LinearSystem) -> OutputSet:
     """Displacement, velocity, acceleration and a ground force with input (Td, Tv) terms."""
     n, ni = s.n, len(s.inputs)
@@ -117,17 +125,40 @@ def test_two_stage_transmissibility(method):
 # ---------------------------------------------------------------- modal against direct
 
 
+@pytest.mark.parametrize("mass", ["diagonal", "full"])
 @pytest.mark.parametrize("n, seed", [(2, 0), (10, 1), (30, 2), (100, 3)])
-def test_modal_matches_direct(n, seed):
-    s = network(n, seed)
+def test_modal_matches_direct(n, seed, mass):
+    # a diagonal mass matrix: the balanced state space; a full one: the scaled undamped modal state,
+    # whose eigenvectors stay near unitary (condition below 100 with masses 50 kg - 50 t, springs 1e5 - 1e8)
+    s = network(n, seed) if mass == "diagonal" else full_mass(network(n, seed), seed)
     out = mixed_outputs(s)
     f = np.geomspace(0.05, 300.0, 400)
     dm = frequency_response(s, None, out, f, "modal")
     dd = frequency_response(s, None, out, f, "direct")
-    assert dm.attrs["method"] == "modal" and dm.attrs["modal_basis"] == "undamped modes"
-    assert dm.attrs["eigenvector_condition"] < 100
+    assert dm.attrs["method"] == "modal"
+    assert dm.attrs["modal_basis"] == ("state space" if mass == "diagonal" else "undamped modes")
+    assert dm.attrs["eigenvector_condition"] < (1e4 if mass == "diagonal" else 100)
     assert peak_rel(dm.H.values, dd.H.values) < 1e-8
     assert dd.attrs["method"] == "direct"
+
+
+@pytest.mark.parametrize("n, seed, tol", [(10, 1, 1e-11), (30, 2, 1e-10), (100, 3, 1e-9)])
+def test_the_balanced_state_space_of_a_diagonal_mass_is_as_accurate_as_the_undamped_modes(n, seed, tol, monkeypatch):
+    # the reason a diagonal mass matrix skips the undamped modes: the balanced state space is no less
+    # accurate (measured: 1.1e-12, 5.0e-12, 7.5e-11 against 1.0e-11, 1.2e-10, 3.1e-10 of the peak)
+    s = network(n, seed)
+    out = mixed_outputs(s)
+    f = np.geomspace(0.05, 300.0, 400)
+    dd = frequency_response(s, None, out, f, "direct").H.values
+    eigen_memo.clear()
+    lumped = frequency_response(s, None, out, f)
+    monkeypatch.setattr(fr, "_lumped_first_order", lambda *arrays: None)
+    eigen_memo.clear()
+    undamped = frequency_response(s, None, out, f)
+    assert (lumped.attrs["modal_basis"], undamped.attrs["modal_basis"]) == ("state space", "undamped modes")
+    assert peak_rel(lumped.H.values, dd) < tol
+    assert peak_rel(lumped.H.values, dd) <= 2 * peak_rel(undamped.H.values, dd)
+    eigen_memo.clear()
 
 
 def test_chain_of_masses_modal_matches_direct():
@@ -294,14 +325,14 @@ def test_a_grid_in_any_order():
                                rtol=0, atol=1e-12 * np.abs(ds.H.values).max())
 
 
-@pytest.mark.parametrize("symmetric", [True, False])
-def test_modal_factors_from_the_real_eigenvectors(symmetric):
-    s = network(12, 4)
-    if not symmetric:
+@pytest.mark.parametrize("kind", ["lumped", "full mass", "non-symmetric full mass"])
+def test_modal_factors_from_the_real_eigenvectors(kind):
+    s = network(12, 4) if kind == "lumped" else full_mass(network(12, 4), 4)
+    if kind.startswith("non-symmetric"):
         g = np.random.default_rng(5).normal(size=(12, 12)) * 1e3  # gyroscopic damping, circulatory stiffness
         s = _system(s.m, s.c + (g - g.T), s.k + g, s.b0, s.b1, s.inputs)
     form = modal_form(s, mixed_outputs(s))
-    assert form.basis == ("undamped modes" if symmetric else "state space")
+    assert form.basis == ("undamped modes" if kind == "full mass" else "state space")
     np.testing.assert_allclose(form.a @ form.vectors, form.vectors * form.lam, atol=1e-9 * np.abs(form.a).max())
     np.testing.assert_allclose(form.vectors @ form.right, form.b, atol=1e-12 * np.abs(form.b).max())
     np.testing.assert_allclose(form.left, form.c @ form.vectors, rtol=1e-14, atol=0)

@@ -75,7 +75,7 @@ def test_modal_equals_explicit_solves_of_the_dynamic_stiffness(which, emu_system
     freq = np.geomspace(0.2, 80.0, 150)
     ds = frequency_response(system, None, out, freq, "modal")
     assert ds.attrs["method"] == "modal"
-    assert ds.attrs["modal_basis"] == ("undamped modes" if which == "emu" else "state space")
+    assert ds.attrs["modal_basis"] == "state space"  # lumped and modal bodies: a diagonal mass matrix
     assert peak_rel(ds.H.values, explicit_solves(system, out, 2 * np.pi * freq)) < 1e-9
 
 

@@ -15,13 +15,21 @@ Two methods give the same ``H``:
     Superposition of complex modes, O(n³) once plus O(nf · n · p · m): the residues (p·m × n, real)
     times the pole terms of the upper-half-plane poles (n × nf), one real matrix product over each
     conjugate pair's ``(iω α + β) / (|λ|² − ω² − 2iω Re λ)`` (:mod:`railvib.analysis.modal_sum`).
-    For symmetric ``M`` and ``K``
-    the real undamped modes ``Φ`` (``ΦᵀMΦ = I``, ``ΦᵀKΦ = Ω²``) first transform the system; the
-    damping is kept as the **full** projected matrix ``ΦᵀCΦ`` (suspension dampers couple the modes).
-    The first-order form in the scaled modal state ``x = [Ω η, η' − ΦᵀB1 w]`` is then diagonalised;
-    scaling the displacement part by ``Ω`` makes the eigenvector matrix close to unitary for light
-    damping, which is what keeps the accuracy of a large model (diagonalising the raw state matrix
-    of an FE model lost digits). Non-symmetric systems diagonalise the balanced state matrix.
+    Which first-order form is diagonalised depends on the mass matrix:
+
+    - **diagonal** (lumped and modal bodies: rigid bodies and free–free beam modes of unit modal
+      mass, every built-in vehicle): the physical state ``x = [q, q' − M⁻¹B1 w]``, M⁻¹ a row
+      scaling, balanced by a diagonal similarity (LAPACK ``dgebal``). Measured on random networks
+      of 10–100 DOFs (masses 50 kg – 50 t, springs 1e5 – 1e8 N/m) it is as accurate as the modal
+      state below or more (1e-12 – 8e-11 of the peak against 1e-11 – 3e-10), and it needs no
+      generalised eigenproblem;
+    - **full and symmetric with K** (FE carbodies reduced by Guyan or Craig–Bampton): the real
+      undamped modes ``Φ`` (``ΦᵀMΦ = I``, ``ΦᵀKΦ = Ω²``) first transform the system; the damping is
+      kept as the **full** projected matrix ``ΦᵀCΦ`` (suspension dampers couple the modes), and the
+      first-order form in the scaled modal state ``x = [Ω η, η' − ΦᵀB1 w]`` is diagonalised: scaling
+      the displacement part by ``Ω`` keeps the eigenvector matrix close to unitary for light damping
+      (diagonalising the raw state matrix of an FE model lost digits);
+    - otherwise: the balanced state matrix of :meth:`~railvib.core.system.LinearSystem.state_space`.
 
     The residues come from LAPACK's real eigenvectors (a conjugate pair's ``x ± iy`` is two real
     columns) and one real LU factorisation, which also gives the condition estimate.
@@ -74,8 +82,8 @@ from railvib.core.system import LinearSystem, OutputSet
 from railvib.errors import AnalysisError, ModelError
 
 _lapack = scipy.linalg.lapack  # the LAPACK wrappers, resolved once: a first call makes a dozen of these calls
-_sygvd, _geev_f, _getrf, _getrs, _gecon, _lange = (_lapack.dsygvd, _lapack.dgeev, _lapack.dgetrf, _lapack.dgetrs,
-                                                   _lapack.dgecon, _lapack.dlange)
+_sygvd, _geev_f, _getrf, _getrs, _gecon, _lange, _gebal = (
+    _lapack.dsygvd, _lapack.dgeev, _lapack.dgetrf, _lapack.dgetrs, _lapack.dgecon, _lapack.dlange, _lapack.dgebal)
 
 __all__ = ["MODAL_MAX_CONDITION", "MODAL_RTOL", "MODAL_ZERO", "ModalForm", "frequency_response", "frf_array", "modal_form"]
 
@@ -134,23 +142,63 @@ def _is_symmetric(a: np.ndarray) -> bool:
 
 
 def _first_order(system: LinearSystem, out: OutputSet, cols: list[int], idx: np.ndarray | None = None) -> tuple:
-    """The real first-order form ``a, b, c, d, e`` the modes diagonalise, its basis, and the modes of
-    ``a`` (:func:`_real_modes`), remembered by the content of the matrices they come from.
+    """The real first-order form ``a, b, c, d, e`` the modes diagonalise, the modes of ``a``
+    (:func:`_real_modes`) and its basis (see the module notes for which system gets which).
 
-    ``idx``: the DOFs the undamped-mode form keeps (:func:`_observed_part`); ``None`` for all. The
-    state-space form (M or K not symmetric) keeps every DOF.
+    ``idx``: the DOFs the form keeps (:func:`_observed_part`); ``None`` for all. The general state
+    space (a mass matrix neither diagonal nor symmetric with K) keeps every DOF.
     """
     if system.n_internal:
-        form = _undamped_first_order_internal(system, out, cols)
+        form, basis = _undamped_first_order_internal(system, out, cols), "undamped modes"
     else:
-        form = _undamped_first_order(*_part_arrays(system, out, cols, idx))
+        arrays = _part_arrays(system, out, cols, idx)
+        form, basis = _lumped_first_order(*arrays), "state space"
+        if form is None:
+            form, basis = _undamped_first_order(*arrays), "undamped modes"
     if form is not None:
-        return (*form, "undamped modes")
+        return (*form, basis)
     sub = OutputSet(out.names, out.quantities, out.sd, out.sv, out.sa, out.td[:, cols], out.tv[:, cols])
     ss = _state_space(system, sub, cols)
     a, (scale, _perm) = scipy.linalg.matrix_balance(ss.a, permute=False, separate=True)
     modes = eigen_memo.memo("modes of a real state matrix", (a,), lambda: _real_modes(a))
     return a, ss.b / scale[:, None], ss.c * scale[None, :], ss.d, ss.e, modes, "state space"
+
+
+def _lumped_first_order(m, c, k, b0, b1, sd, sv, sa, td, tv):
+    """The balanced state space of a system whose mass matrix is diagonal and positive, and its modes;
+    ``None`` for any other mass matrix (arguments: :func:`_part_arrays`).
+
+    ``x = [q, q' − M⁻¹B1 w]`` as :meth:`~railvib.core.system.LinearSystem.state_space`, with M⁻¹ a
+    row scaling, then balanced by a diagonal similarity (LAPACK ``dgebal``, scaling only: exact in
+    floating point) as :func:`scipy.linalg.matrix_balance` does.
+    """
+    n = m.shape[0]
+    mass = np.diagonal(m)
+    if np.count_nonzero(m) != n or not (mass > 0).all():  # n non-zeros, all of them on the diagonal
+        return None
+    inv = 1.0 / mass[:, None]
+    a = np.zeros((2 * n, 2 * n))
+    a.reshape(-1)[n:n * (2 * n + 1):2 * n + 1] = 1.0  # the identity of the upper right block
+    lower = a[n:]
+    np.multiply(k, inv, out=lower[:, :n])
+    np.multiply(c, inv, out=lower[:, n:])
+    np.negative(lower, out=lower)  # [−M⁻¹K, −M⁻¹C]
+    mb1 = b1 * inv
+    b = np.empty((2 * n, b0.shape[1]))
+    b[:n] = mb1
+    bv = b[n:]
+    np.matmul(lower[:, n:], mb1, out=bv)
+    bv += b0 * inv  # M⁻¹B0 − M⁻¹C M⁻¹B1
+    cc = np.concatenate((sd, sv), axis=1)
+    cc += sa @ lower
+    d = td + sv @ mb1 + sa @ bv
+    e = tv + sa @ mb1
+    a, _, _, scale, info = _gebal(a, scale=1, permute=0)
+    if info != 0:
+        return None
+    b /= scale[:, None]
+    cc *= scale
+    return a, b, cc, d, e, _real_modes(a)
 
 
 def _part_arrays(system: LinearSystem, out: OutputSet, cols: list[int], idx: np.ndarray | None) -> tuple:
