@@ -96,10 +96,15 @@ def test_pairs_a_symmetric_vehicle_does_not_link_stay_modal_and_are_zero(name):
     assert peak_rel(ds.H.values[~zero], ref[~zero]) < 1e-9
 
 
-def test_real_pair_sum_equals_the_complex_sum_over_every_pole(emu_system, paper3d_system):
+@pytest.mark.parametrize("chunk_bytes", [None, 64 * 2**10])
+def test_real_pair_sum_equals_the_complex_sum_over_every_pole(emu_system, paper3d_system, chunk_bytes, monkeypatch):
+    import railvib.analysis.modal_sum as ms
+
+    if chunk_bytes:  # several chunks of frequencies, the last one shorter, through one thread's buffer
+        monkeypatch.setattr(ms, "_CHUNK_BYTES", chunk_bytes)
     for system, out in (emu_system, paper3d_system):
         form = modal_form(system, out)
-        omega = 2 * np.pi * np.linspace(0.1, 100.0, 1500)  # more than one block of frequencies
+        omega = 2 * np.pi * np.linspace(0.1, 100.0, 1500)
         h = modal_sum(form.lam, form.left, form.right, form.d, form.e, omega)
         res = form.left[:, None, :] * form.right.T[None, :, :]  # (p, m, N)
         every_pole = (res[:, :, None, :] / (1j * omega[:, None] - form.lam)).sum(axis=-1)
@@ -176,3 +181,16 @@ def test_array_path_checks_its_arguments(emu_system):
         frf_array(system, None, out, [[1.0]])
     with pytest.raises(AnalysisError, match="method"):
         frf_array(system, None, out, [1.0], "fast")
+
+
+def test_threads_computing_at_once_each_get_their_own_numbers(emu_system):
+    # the modal sum writes its pole terms into a buffer per thread: threads at once must not share it
+    from concurrent.futures import ThreadPoolExecutor
+
+    system, out = emu_system
+    grids = [np.linspace(0.1 + 0.05 * i, 100.0, 1500 + 97 * i) for i in range(8)]
+    alone = [frf_array(system, None, out, f) for f in grids]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(lambda f: frf_array(system, None, out, f), grids * 3))
+    for i, h in enumerate(together):
+        np.testing.assert_array_equal(h, alone[i % len(grids)])

@@ -180,19 +180,17 @@ def _lumped_first_order(m, c, k, b0, b1, sd, sv, sa, td, tv):
     a = np.zeros((2 * n, 2 * n))
     a.reshape(-1)[n:n * (2 * n + 1):2 * n + 1] = 1.0  # the identity of the upper right block
     lower = a[n:]
-    np.multiply(k, inv, out=lower[:, :n])
-    np.multiply(c, inv, out=lower[:, n:])
-    np.negative(lower, out=lower)  # [−M⁻¹K, −M⁻¹C]
-    mb1 = b1 * inv
+    np.multiply(np.concatenate((k, c), axis=1), -inv, out=lower)  # [−M⁻¹K, −M⁻¹C]
     b = np.empty((2 * n, b0.shape[1]))
-    b[:n] = mb1
-    bv = b[n:]
-    np.matmul(lower[:, n:], mb1, out=bv)
+    mb1 = np.multiply(b1, inv, out=b[:n])
+    bv = np.matmul(lower[:, n:], mb1, out=b[n:])
     bv += b0 * inv  # M⁻¹B0 − M⁻¹C M⁻¹B1
     cc = np.concatenate((sd, sv), axis=1)
     cc += sa @ lower
-    d = td + sv @ mb1 + sa @ bv
-    e = tv + sa @ mb1
+    d = np.concatenate((sv, sa), axis=1) @ b  # Sv M⁻¹B1 + Sa (M⁻¹B0 − M⁻¹C M⁻¹B1)
+    d += td
+    e = sa @ mb1
+    e += tv
     a, _, _, scale, info = _gebal(a, scale=1, permute=0)
     if info != 0:
         return None
@@ -397,13 +395,13 @@ def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) ->
     if system.n_internal or not 2 <= n <= _PART_MAX_DOFS:
         return None
     # any() is True for a non-zero entry (NaN included), as ``!= 0`` is
-    links = np.concatenate((system.m, system.c, system.k)).reshape(3, n, n).any(axis=0)
+    links = np.logical_or.reduce(np.concatenate((system.m, system.c, system.k)).reshape(3, n, n), axis=0)
     b0, b1 = system.b0, system.b1
     if cols != list(range(b0.shape[1])):
         b0, b1 = b0[:, cols], b1[:, cols]
-    ends = np.empty((n, 2), np.float32)  # the DOFs the inputs load and those the outputs read
-    ends[:, 0] = np.concatenate((b0, b1), axis=1).any(axis=1)
-    ends[:, 1] = np.concatenate((outputs.sd, outputs.sv, outputs.sa)).any(axis=0)
+    ends = np.empty((n, 2), bool)  # the DOFs the inputs load and those the outputs read
+    np.logical_or.reduce(np.concatenate((b0, b1), axis=1), axis=1, out=ends[:, 0])
+    np.logical_or.reduce(np.concatenate((outputs.sd, outputs.sv, outputs.sa)), axis=0, out=ends[:, 1])
     keep = (coupling.reach(links) @ ends).all(axis=1)  # the part reaches both
     kept = np.count_nonzero(keep)
     if kept == 0 or kept == n:

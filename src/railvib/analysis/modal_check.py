@@ -35,7 +35,7 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     their ``|L_ik|`` (p × K) and ``|R_kj|`` (m × K)).
 
     ``MODAL_ZERO max_k |L_ik| max_k |R_kj|`` (p × m) and its largest value at any frequency (with
-    ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``); ``Re λ`` and ``Im λ`` of every mode; the frequencies
+    ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``); ``Re λ`` and ``Im λ`` of every mode; the kept poles'
     ``Im λ`` and ``|λ|`` (where a mode's response peaks); and the kept poles' ``Im λ``, the most
     sensitive first: the largest share, over the pairs, of a pole's resonance ``|r_k| / |Re λ_k|`` in
     the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
@@ -54,7 +54,8 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     sensitivity = _max(resonance, axis=(0, 1))  # the largest share
     sensitivity *= mag
     sensitivity /= decay  # a relative error of λ, times the quality factor
-    return (limit0, reach_max * limit0, wr, wi, np.concatenate((wi, np.hypot(wr, wi))),
+    # the peak's frequencies from the kept poles only: a conjugate's negative Im λ is off the grid, its |λ| the same
+    return (limit0, reach_max * limit0, wr, wi, np.concatenate((lk.imag, mag)),
             lk.imag[np.argsort(-sensitivity, kind="stable")])
 
 

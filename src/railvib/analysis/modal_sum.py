@@ -22,18 +22,22 @@ The denominators ``1/g`` come from one small real matrix product of their coeffi
 ``[1; iω; −ω²]`` (numpy's scattered writes into the real and imaginary parts of a complex array cost
 twice as much); then one complex reciprocal and one product by ``iω`` per pole and frequency.
 
-The frequencies are taken in blocks whose ``G`` stays in the L2 cache: fresh pages of large
-temporaries (page faults and the zeroing behind them) cost more than the arithmetic at these sizes.
+``G`` is written into a buffer each thread keeps (at most ``_CHUNK_BYTES``; more frequencies are
+taken in chunks of that size): fresh pages of a large temporary (a page fault each, and the zeroing
+behind it) cost more than the arithmetic at these sizes, and one reciprocal, one product and one
+matrix product per chunk cost less than the same work in blocks of a few hundred frequencies.
 """
 
 from __future__ import annotations
+
+import threading
 
 import numpy as np
 
 __all__ = ["evaluate", "modal_sum", "operands", "weights"]
 
-_BLOCK_BYTES = 400 * 2**10  # G's and H's block of frequencies together: within the L2 cache
-_Z_BYTES = 2**20  # the denominators of several blocks, computed at once
+_CHUNK_BYTES = 2 * 2**20  # G of one chunk of frequencies, the most a thread's buffer holds
+_buffers = threading.local()  # each thread's G buffer (complex, grown up to _CHUNK_BYTES)
 
 
 def modal_sum(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray,
@@ -130,33 +134,38 @@ def _powers(iw: np.ndarray) -> np.ndarray:
     return pw.view(float)
 
 
-def evaluate(ops: tuple, omega: np.ndarray) -> np.ndarray:
-    """``H`` (p, m, nf) at ``omega`` from :func:`operands`: ``W G`` in blocks of frequencies.
+def _buffer(size: int) -> np.ndarray:
+    """This thread's complex buffer of at least ``size`` elements (its contents are left as they were)."""
+    buf = getattr(_buffers, "g", None)
+    if buf is None or buf.size < size:
+        buf = _buffers.g = np.empty(size, complex)
+    return buf
 
-    One small real product gives ``1/g`` of many blocks at once; in each block, one reciprocal writes
-    ``g`` into ``G`` and one product ``iω g``.
+
+def evaluate(ops: tuple, omega: np.ndarray) -> np.ndarray:
+    """``H`` (p, m, nf) at ``omega`` from :func:`operands`: ``W G`` in chunks of frequencies.
+
+    In each chunk, one small real product writes ``1/g`` into ``G``, one reciprocal turns it into
+    ``g`` in place, one product gives ``iω g`` and one real matrix product ``W G`` the chunk of ``H``.
     """
     w, den, (p, nm) = ops
     nk, kk, nf = den.shape[0], w.shape[1], omega.size
     h = np.empty((p * nm, nf), complex)
     hv = h.view(float)
-    step = max(1, min(nf, max(64, _BLOCK_BYTES // (16 * (kk + p * nm)))))
-    zstep = step * max(1, _Z_BYTES // (16 * nk * step))
-    g = np.empty((kk, step), complex)  # every row is written before it is read, in each block
+    chunk = min(nf, max(64, _CHUNK_BYTES // (16 * kk)))
+    g = _buffer(kk * chunk)[:kk * chunk].reshape(kk, chunk)  # every row is written before it is read
     gv = g.view(float)
     g[2 * nk] = 1.0
-    z = np.empty((nk, min(nf, zstep)), complex)
     iw = 1j * omega
-    for zstart in range(0, nf, zstep):
-        zstop = min(nf, zstart + zstep)
-        np.matmul(den, _powers(iw[zstart:zstop]), out=z.view(float)[:, :2 * (zstop - zstart)])  # 1/g
-        for start in range(zstart, zstop, step):
-            stop = min(zstop, start + step)
-            n = stop - start
-            pole = g[:nk, :n]
-            np.reciprocal(z[:, start - zstart:stop - zstart], out=pole)
-            np.multiply(pole, iw[start:stop], out=g[nk:2 * nk, :n])
-            if kk == 2 * nk + 2:
-                g[2 * nk + 1, :n] = iw[start:stop]
-            np.matmul(w, gv[:, :2 * n], out=hv[:, 2 * start:2 * stop])
+    has_e = kk == 2 * nk + 2
+    for start in range(0, nf, chunk):
+        stop = min(nf, start + chunk)
+        n = stop - start
+        pole = g[:nk, :n]
+        np.matmul(den, _powers(iw[start:stop]), out=gv[:nk, :2 * n])  # 1/g
+        np.reciprocal(pole, out=pole)
+        np.multiply(pole, iw[start:stop], out=g[nk:2 * nk, :n])
+        if has_e:
+            g[2 * nk + 1, :n] = iw[start:stop]
+        np.matmul(w, gv[:, :2 * n], out=hv[:, 2 * start:2 * stop])
     return h.reshape(p, nm, nf)

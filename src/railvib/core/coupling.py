@@ -20,12 +20,11 @@ def connected_parts(links: np.ndarray) -> np.ndarray:
 
 
 def reach(links: np.ndarray) -> np.ndarray:
-    """Which DOFs each DOF reaches (n, n), 1.0 or 0.0 (float32, symmetric): itself and the DOFs
-    linked to it, directly or through others; ``links`` as for :func:`connected_parts`."""
+    """Which DOFs each DOF reaches (n, n, bool, symmetric): itself and the DOFs linked to it, directly
+    or through others; ``links`` as for :func:`connected_parts`."""
     n = links.shape[0]
-    r = links.astype(np.float32)
-    r += r.T + np.eye(n, dtype=np.float32)
+    r = links | links.T
+    r |= np.eye(n, dtype=bool)
     for _ in range(max(1, (n - 1).bit_length())):  # paths of length 2, 4, 8, ...: every DOF its part reaches
-        r = r @ r
-        np.minimum(r, 1.0, out=r)  # 0/1 again (no overflow, exact in float32)
+        r = r @ r  # a boolean product: OR of ANDs
     return r
