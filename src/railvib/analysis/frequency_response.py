@@ -191,7 +191,7 @@ def _lumped_first_order(m, c, k, b0, b1, sd, sv, sa, td, tv):
     d += td
     e = sa @ mb1
     e += tv
-    a, _, _, scale, info = _gebal(a, scale=1, permute=0)
+    a, _, _, scale, info = _gebal(a, scale=1, permute=0, overwrite_a=1)  # a is this function's own
     if info != 0:
         return None
     b /= scale[:, None]
@@ -402,7 +402,8 @@ def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) ->
     ends = np.empty((n, 2), bool)  # the DOFs the inputs load and those the outputs read
     np.logical_or.reduce(np.concatenate((b0, b1), axis=1), axis=1, out=ends[:, 0])
     np.logical_or.reduce(np.concatenate((outputs.sd, outputs.sv, outputs.sa)), axis=0, out=ends[:, 1])
-    keep = (coupling.reach(links) @ ends).all(axis=1)  # the part reaches both
+    both = coupling.reach(links) @ ends
+    keep = both[:, 0] & both[:, 1]  # the part reaches both
     kept = np.count_nonzero(keep)
     if kept == 0 or kept == n:
         return None

@@ -41,22 +41,19 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
     of λ moves the response at the resonance).
     """
-    limit0 = np.multiply.outer(_max(lmag, axis=1), _max(rmag, axis=1))
-    limit0 *= MODAL_ZERO
+    limit0 = np.multiply.outer(_max(lmag, axis=1) * MODAL_ZERO, _max(rmag, axis=1))
     decay = np.abs(wr)
-    reach_max = _sum(np.reciprocal(decay)) if decay.all() else math.inf  # infinite with an undamped mode
+    reach_max = _sum(np.reciprocal(decay)) if np.count_nonzero(decay) == decay.size else math.inf  # an undamped mode: infinite
     mag = np.abs(lk)
     decay = np.maximum(np.abs(lk.real), 1e-12 * mag + _TINY)
-    resonance = lmag[:, None, :] * rmag  # (p, m, K)
-    resonance /= decay
+    resonance = lmag[:, None, :] * (rmag / decay)  # (p, m, K)
     top = _max(resonance, axis=2, keepdims=True)
     resonance /= np.maximum(top, _TINY, out=top)
     sensitivity = _max(resonance, axis=(0, 1))  # the largest share
-    sensitivity *= mag
-    sensitivity /= decay  # a relative error of λ, times the quality factor
+    sensitivity *= mag / decay  # a relative error of λ, times the quality factor
     # the peak's frequencies from the kept poles only: a conjugate's negative Im λ is off the grid, its |λ| the same
-    return (limit0, reach_max * limit0, wr, wi, np.concatenate((lk.imag, mag)),
-            lk.imag[np.argsort(-sensitivity, kind="stable")])
+    im = lk.imag
+    return (limit0, reach_max * limit0, wr, wi, np.concatenate((im, mag)), im[np.argsort(-sensitivity, kind="stable")])
 
 
 def modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, np.ndarray]:

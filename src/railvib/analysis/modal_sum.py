@@ -96,7 +96,7 @@ def weights(lk: np.ndarray, lc: np.ndarray, zc: np.ndarray, d: np.ndarray, e: np
     """
     p, nm = d.shape
     nk = lk.size
-    has_e = bool(e.any())
+    has_e = np.count_nonzero(e) > 0  # NaN counts, as any() would
     kk = 2 * nk + 1 + has_e
     w = np.empty((p * nm, kk))
     w3 = w.reshape(p, nm, kk)  # (output, input, column): each pole's weights are written in place
