@@ -34,7 +34,7 @@ def _digest(kind: str, arrays: tuple[np.ndarray, ...]) -> bytes:
     """SHA-1 of the kind, each array's type, byte order and shape, and their bytes: a cache key, not a
     signature (SHA-1 is the fastest of hashlib's on CPUs with SHA instructions, and on others about
     blake2b's speed)."""
-    head = kind + "".join([a.dtype.char + a.dtype.byteorder + str(a.shape) for a in arrays])
+    head = kind + str([a.shape for a in arrays]) + "".join([a.dtype.char + a.dtype.byteorder for a in arrays])
     h = hashlib.sha1(head.encode(), usedforsecurity=False)
     for a in arrays:
         h.update(a if a.flags.c_contiguous else np.ascontiguousarray(a))

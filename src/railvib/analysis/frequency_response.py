@@ -174,7 +174,7 @@ def _lumped_first_order(m, c, k, b0, b1, sd, sv, sa, td, tv):
     """
     n = m.shape[0]
     mass = np.diagonal(m)
-    if np.count_nonzero(m) != n or not (mass > 0).all():  # n non-zeros, all of them on the diagonal
+    if np.count_nonzero(m) != n or np.count_nonzero(mass > 0) != n:  # n non-zeros, all positive on the diagonal
         return None
     inv = 1.0 / mass[:, None]
     a = np.zeros((2 * n, 2 * n))
