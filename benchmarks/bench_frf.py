@@ -7,7 +7,7 @@ prints the back-ends it found. ``--before SRC`` (a ``src`` folder, e.g. ``git ar
 -x -C /tmp/old``) adds that railvib's FRF modules (``analysis.eigen_memo``, ``modal_sum``, ``modal_check`` where it has
 one, ``frequency_response``) to the same rounds, on the same system.
 
-Peers, all on the same state-space model (``railvib.analysis.frequency_response._state_space``), in one
+Peers, all on the same state-space model (``railvib.analysis.first_order.state_space``), in one
 process, timed in alternating rounds (the best wall and CPU time of ``--rounds``, so a busy machine
 slows each alike; the ratios are of CPU times):
 
@@ -49,7 +49,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _models import model_from_args
 
 from railvib.analysis import eigen_memo
-from railvib.analysis.frequency_response import _state_space, frequency_response, frf_array
+from railvib.analysis.first_order import state_space
+from railvib.analysis.frequency_response import frequency_response, frf_array
 
 
 def peak_rel(h: np.ndarray, ref: np.ndarray) -> float:
@@ -183,7 +184,7 @@ def main() -> None:
     system, outputs, label, cols = model_from_args(args)
     freq = np.linspace(0.1, 100.0, args.nf)
     omega = 2 * np.pi * freq
-    ss = _state_space(system, outputs, cols)
+    ss = state_space(system, outputs, cols)
     p, m = ss.d.shape
     ins = [system.inputs[j].name for j in cols]
     print(f"model: {label} ({ss.a.shape[0]} states), {m} inputs x {p} outputs x {args.nf} frequencies; "

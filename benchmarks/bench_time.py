@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _models import model_from_args
 from _timing import best_of
 
-from railvib.analysis.frequency_response import _state_space
+from railvib.analysis.first_order import state_space
 from railvib.analysis.time_response import time_response
 
 
@@ -42,7 +42,7 @@ def main() -> None:
     # a band-limited random track-like input (m): filtered white noise
     sos = scipy.signal.butter(4, 30.0, fs=args.rate, output="sos")
     w = scipy.signal.sosfilt(sos, rng.normal(size=(t.size, len(cols), args.cases)) * 1e-3, axis=0)
-    ss = _state_space(system, outputs, cols)
+    ss = state_space(system, outputs, cols)
     print(f"model: {label} ({ss.a.shape[0]} states), {len(cols)} inputs, {ss.c.shape[0]} outputs, "
           f"{t.size} samples, {args.cases} load case(s)")
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import railvib.analysis.frequency_response as fr
-from railvib.analysis import eigen_memo
+from railvib.analysis import eigen_memo, first_order
 from railvib.analysis.frequency_response import frequency_response, modal_form
 from railvib.core.system import Input, LinearSystem, Output, OutputSet
 from railvib.errors import AnalysisError, ModelError
@@ -152,7 +152,7 @@ def test_the_balanced_state_space_of_a_diagonal_mass_is_as_accurate_as_the_undam
     dd = frequency_response(s, None, out, f, "direct").H.values
     eigen_memo.clear()
     lumped = frequency_response(s, None, out, f)
-    monkeypatch.setattr(fr, "_lumped_first_order", lambda *arrays: None)
+    monkeypatch.setattr(first_order, "lumped", lambda *arrays: None)
     eigen_memo.clear()
     undamped = frequency_response(s, None, out, f)
     assert (lumped.attrs["modal_basis"], undamped.attrs["modal_basis"]) == ("state space", "undamped modes")

@@ -9,8 +9,7 @@ import pytest
 import scipy.linalg
 
 import railvib as rv
-from railvib.analysis import eigen_memo
-from railvib.analysis import frequency_response as fr
+from railvib.analysis import eigen_memo, real_eigen
 from railvib.analysis.frequency_response import frequency_response, frf_array, modal_form
 from railvib.analysis.modal_sum import modal_sum
 from railvib.core.system import Input, LinearSystem, OutputSet
@@ -141,7 +140,7 @@ def test_modal_sum_refuses_poles_that_are_not_conjugate_pairs():
 def test_lean_eig_is_scipy_eig(emu_system, paper3d_system):
     for system, out in (emu_system, paper3d_system):
         a = modal_form(system, out).a
-        lam, v = fr._eig(a)
+        lam, v = real_eigen.eig(a)
         lam_ref, v_ref = scipy.linalg.eig(a, check_finite=False)
         np.testing.assert_array_equal(lam, lam_ref)
         np.testing.assert_array_equal(v, v_ref)

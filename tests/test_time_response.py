@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from railvib.analysis.frequency_response import _state_space, frequency_response, modal_form
+from railvib.analysis.first_order import state_space as _state_space
+from railvib.analysis.frequency_response import frequency_response, modal_form
 from railvib.analysis.time_response import check_time_step, foh_discretise, time_response
 from railvib.core.system import Input, LinearSystem, Output, OutputSet
 from railvib.errors import AnalysisError

@@ -31,7 +31,8 @@ import numpy as np
 import scipy.linalg
 import xarray as xr
 
-from railvib.analysis.frequency_response import _check_outputs, _input_columns, _state_space
+from railvib.analysis.first_order import state_space as _state_space
+from railvib.analysis.frequency_response import _check_outputs, _input_columns
 from railvib.core.system import LinearSystem, OutputSet
 from railvib.errors import AnalysisError
 
