@@ -167,7 +167,7 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
         return basis, cond
     z = _getrs(lu, piv, b)[0]
     lv = c @ vr
-    if wi.size % 2 == 0 and (wi[::2] > 0).all():  # pairs only (LAPACK puts the upper pole first)
+    if wi.size % 2 == 0 and np.count_nonzero(wi[::2] > 0) == wi.size // 2:  # pairs only (LAPACK: the upper pole first)
         # c x + i c y and z_x + i z_y as views (dgetrs returns z in Fortran order: no copy here)
         lc, zc = lv.view(complex), np.ascontiguousarray(z.T).view(complex)
         lk = wr[::2] + 1j * wi[::2]

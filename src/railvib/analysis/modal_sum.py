@@ -101,11 +101,8 @@ def weights(lk: np.ndarray, lc: np.ndarray, zc: np.ndarray, d: np.ndarray, e: np
     w = np.empty((p * nm, kk))
     w3 = w.reshape(p, nm, kk)  # (output, input, column): each pole's weights are written in place
     r = lc[:, None, :] * np.conj(zc)  # α + iτ, (p, m, K)
-    alpha, beta = r.real, w3[:, :, :nk]
-    w3[:, :, nk:2 * nk] = alpha
-    np.multiply(alpha, -lk.real, out=beta)
-    tau = r.imag * lk.imag
-    beta -= tau
+    w3[:, :, nk:2 * nk] = r.real
+    np.negative((r * np.conj(lk)).real, out=w3[:, :, :nk])  # β = −Re(r λ̄) = −(α Re λ + τ Im λ)
     w3[:, :, 2 * nk] = d
     if has_e:
         w3[:, :, 2 * nk + 1] = e
