@@ -81,7 +81,7 @@ MODAL_MAX_CONDITION = 1e8
 MODAL_RTOL = 1e-8
 """Largest discrepancy, relative to the peak ``|H|``, between modal and direct at the check frequencies."""
 
-_CHUNK_BYTES = 64 * 2**20  # memory per frequency block of intermediate arrays
+_CHUNK_BYTES = 2 * 2**20  # memory per frequency block of the direct solves: larger blocks are fresh pages, a fault each
 _PART_MAX_DOFS = 128  # systems up to this size are split into their connected parts (a few dense products)
 
 
