@@ -5,8 +5,10 @@ broadcasts ``eigh``, ``eig`` and ``solve`` over stacks):
 
 - modes: the eigenvalues of the first-order form, labelled by kinetic-energy share as
   :func:`railvib.analysis.modes.modal_analysis` does;
-- frequency response: the scaled undamped-modal first-order form of
-  :mod:`railvib.analysis.frequency_response` (full projected damping ``ΦᵀCΦ``), diagonalised per point;
+- frequency response: the scaled undamped-modal first-order form (full projected damping ``ΦᵀCΦ``,
+  :func:`railvib.analysis.first_order.undamped`), diagonalised per point, for every symmetric system
+  (the single-point FRF takes the balanced state space where the mass matrix is diagonal: the two
+  agree to about 1e-11 of the peak, LAPACK's balancing having no stacked form in numpy);
   the modal sum is taken per conjugate pair in real arithmetic,
   ``(a + iωb) / (|λ|² − ω² − 2iω Re λ)``. Each point is checked against direct solves at a few
   frequencies and recomputed by direct solves where they differ by more than ``MODAL_RTOL`` of its peak;
