@@ -48,7 +48,7 @@ a complex array ``(output, input, frequency)``; :func:`frequency_response` wraps
 The modal sum's operands, with the modes they come from, are remembered by the content of the matrices
 they depend on (:mod:`railvib.analysis.eigen_memo`): the same system, outputs and inputs asked again, for
 other frequencies, skip the eigensolution; a changed matrix is a new key. Other outputs or inputs of the
-same system solve it again (0.3 ms for a vertical vehicle): one key per call keeps a first call cheap.
+same system solve it again (0.3–0.5 ms for a vertical vehicle): one key per call keeps a first call cheap.
 
 Accuracy is relative to the peak of each (output, input) pair over the frequencies asked for:
 deep in a roll-off (a long chain's transmissibility falls far below the peak) the modal sum of
