@@ -364,3 +364,16 @@ def test_the_modal_sum_runs_on_the_parts_inputs_reach_and_outputs_read(monkeypat
     whole = fr.frf_array(system, None, out, f)
     assert (np.abs(h - whole) / peak).max() < 1e-12
     eigen_memo.clear()
+
+
+def test_a_non_finite_matrix_never_reaches_lapack_balancing(capfd):
+    # dgebal prints "On entry to DGEBAL parameter number 3 had an illegal value" for NaN entries
+    s = network(6, 1)
+    k = s.k.copy()
+    k[1, 1] = np.nan
+    bad = _system(s.m, s.c, k, s.b0, s.b1, s.inputs)
+    eigen_memo.clear()
+    with pytest.raises(ValueError, match="infs or NaNs"):  # the general state space's balancing refuses it
+        fr.frf_array(bad, None, mixed_outputs(bad), np.linspace(0.1, 50.0, 50))
+    captured = capfd.readouterr()
+    assert "DGEBAL" not in captured.out + captured.err

@@ -23,6 +23,8 @@ Which state it uses depends on the mass matrix:
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.linalg
 
@@ -95,6 +97,8 @@ def lumped(m, c, k, b0, b1, sd, sv, sa, td, tv):
     d += td
     e = sa @ mb1
     e += tv
+    if not math.isfinite(np.add.reduce(a, axis=None)):  # non-finite entries: LAPACK would print its complaint
+        return None
     a, _, _, scale, info = _gebal(a, scale=1, permute=0, overwrite_a=1)  # a is this function's own
     if info != 0:
         return None
