@@ -4,8 +4,8 @@ Run by hand: ``python benchmarks/bench_frf.py [--vehicle emu-trailer] [--nf 2000
 [--before SRC]`` (default: the built-in vehicle emu-trailer, all its inputs, six outputs). The script asks
 for one BLAS thread (``OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=1`` unless set) before numpy loads, and
 prints the back-ends it found. ``--before SRC`` (a ``src`` folder, e.g. ``git archive COMMIT src | tar
--x -C /tmp/old``) adds that railvib's FRF modules (``analysis.eigen_memo``, ``modal_sum``, ``modal_check`` where it has
-one, ``frequency_response``) to the same rounds, on the same system.
+-x -C /tmp/old``) adds that railvib's FRF modules (``analysis.eigen_memo``, ``real_eigen``, ``first_order``, ``modal_sum``,
+``modal_check``, those it has, and ``frequency_response``) to the same rounds, on the same system.
 
 Peers, all on the same state-space model (``railvib.analysis.first_order.state_space``), in one
 process, timed in alternating rounds (the best wall and CPU time of ``--rounds``, so a busy machine
@@ -154,7 +154,8 @@ def before_modules(src: str):
     import railvib.analysis as package
 
     folder = Path(src) / "railvib" / "analysis"
-    names = [n for n in ("eigen_memo", "modal_sum", "modal_check", "frequency_response") if (folder / f"{n}.py").exists()]
+    names = [n for n in ("eigen_memo", "real_eigen", "first_order", "modal_sum", "modal_check", "frequency_response")
+             if (folder / f"{n}.py").exists()]  # each after those it imports
     loaded = {}
     saved = {name: getattr(package, name) for name in names[:-1] if hasattr(package, name)}
     try:
