@@ -49,6 +49,8 @@ The modal sum's operands, with the modes they come from, are remembered by the c
 they depend on (:mod:`railvib.analysis.eigen_memo`): the same system, outputs and inputs asked again, for
 other frequencies, skip the eigensolution; a changed matrix is a new key. Other outputs or inputs of the
 same system solve it again (0.3–0.5 ms for a vertical vehicle): one key per call keeps a first call cheap.
+The forms with internal states and the general state space (3D vehicles) also remember their modes under
+a key of their own (:mod:`railvib.analysis.first_order`).
 
 Accuracy is relative to the peak of each (output, input) pair over the frequencies asked for:
 deep in a roll-off (a long chain's transmissibility falls far below the peak) the modal sum of
