@@ -22,8 +22,8 @@ The denominators ``1/g`` come from one small real matrix product of their coeffi
 ``[1; iω; −ω²]`` (numpy's scattered writes into the real and imaginary parts of a complex array cost
 twice as much); then one complex reciprocal and one product by ``iω`` per pole and frequency.
 
-``G`` is written into a buffer each thread keeps (at most ``_CHUNK_BYTES``; more frequencies are
-taken in chunks of that size): fresh pages of a large temporary (a page fault each, and the zeroing
+``G`` is written into a buffer each thread keeps (``_CHUNK_BYTES``, or 64 frequencies of a model
+with more than a thousand poles; more frequencies are taken in chunks of that size): fresh pages of a large temporary (a page fault each, and the zeroing
 behind it) cost more than the arithmetic at these sizes, and one reciprocal, one product and one
 matrix product per chunk cost less than the same work in blocks of a few hundred frequencies.
 """
@@ -37,7 +37,7 @@ import numpy as np
 __all__ = ["evaluate", "modal_sum", "operands", "weights"]
 
 _CHUNK_BYTES = 2 * 2**20  # G of one chunk of frequencies, the most a thread's buffer holds
-_buffers = threading.local()  # each thread's G buffer (complex, grown up to _CHUNK_BYTES)
+_buffers = threading.local()  # each thread's G buffer (complex, grown to the largest chunk asked for)
 
 
 def modal_sum(lam: np.ndarray, left: np.ndarray, right: np.ndarray, d: np.ndarray, e: np.ndarray,
