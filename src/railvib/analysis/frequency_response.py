@@ -185,7 +185,7 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
         lk = wr[keep] + 1j * wi[keep]
         rmag = np.abs(zc) * (1.0 - 0.5 * pair)
     return (basis, cond, *modal_check.check_scale(wr, wi, lk, np.abs(lc), rmag),
-            *modal_sum.weights(lk, lc, zc, d, e))
+            *modal_check.check_matrices(system, outputs, cols), *modal_sum.weights(lk, lc, zc, d, e))
 
 
 def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> np.ndarray | None:
@@ -327,7 +327,7 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
         # (other frequencies) costs only the sum and its check
         basis, condition, *ops = eigen_memo.memo("modal sum operands", _modal_key(system, outputs, cols),
                                                 lambda: _modal_operands(system, outputs, cols))
-        scale, ops = ops[:6], ops[6:]
+        scale, ops = ops[:8], ops[8:]
         attrs.update(modal_basis=basis, eigenvector_condition=condition)
         if not condition <= MODAL_MAX_CONDITION:
             attrs["fallback"] = (f"eigenvector condition number {condition:.3g} > {MODAL_MAX_CONDITION:.0e}; "
@@ -335,11 +335,11 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
         else:
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 h_modal = modal_sum.evaluate(ops, omega)
-                err, zero = modal_check.modal_discrepancy(system, outputs, cols, omega, h_modal, scale)
+                err, zero = modal_check.modal_discrepancy(omega, h_modal, scale)
             attrs["modal_check_discrepancy"] = err
             if err <= MODAL_RTOL:
                 h = h_modal
-                if zero.any():  # rounding noise of modes that do not link the pair
+                if zero is not None:  # rounding noise of modes that do not link the pair
                     h[zero] = 0.0
                     attrs["modal_zero_pairs"] = int(zero.sum())
             else:

@@ -18,7 +18,7 @@ import numpy as np
 
 from railvib.core.system import LinearSystem, OutputSet
 
-__all__ = ["MODAL_ZERO", "check_points", "check_scale", "check_solves", "modal_discrepancy"]
+__all__ = ["MODAL_ZERO", "check_matrices", "check_points", "check_scale", "check_solves", "modal_discrepancy"]
 
 MODAL_ZERO = 1e-10
 """A pair whose modal sum and direct solves both stay below this fraction of what its modes could give
@@ -36,7 +36,7 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
 
     ``MODAL_ZERO max_k |L_ik| max_k |R_kj|`` (p × m) and its largest value at any frequency (with
     ``Σ_k 1/|Re λ_k| ≥ Σ_k 1/|iω − λ_k|``); ``Re λ`` and ``Im λ`` of every mode; the kept poles'
-    ``Im λ`` and ``|λ|`` (where a mode's response peaks); and the kept poles' ``Im λ``, the most
+    ``Im λ`` and ``|λ|`` (where a mode's response peaks); and the kept poles (their indices), the most
     sensitive first: the largest share, over the pairs, of a pole's resonance ``|r_k| / |Re λ_k|`` in
     the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
     of λ moves the response at the resonance).
@@ -53,12 +53,13 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     sensitivity *= mag / decay  # a relative error of λ, times the quality factor
     # the peak's frequencies from the kept poles only: a conjugate's negative Im λ is off the grid, its |λ| the same
     im = lk.imag
-    return (limit0, reach_max * limit0, wr, wi, np.concatenate((im, mag)), im[np.argsort(-sensitivity, kind="stable")])
+    return (limit0, reach_max * limit0, wr, wi, np.concatenate((im, mag)),
+            tuple(np.argsort(-sensitivity, kind="stable").tolist()))
 
 
-def modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, np.ndarray]:
+def modal_discrepancy(omega: np.ndarray, h_modal: np.ndarray, scale: tuple) -> tuple[float, np.ndarray | None]:
     """Largest |H_modal − H_direct| at a few frequencies, relative to each pair's peak, and the pairs
-    below resolution.
+    below resolution (``None`` where there are none).
 
     ``h_modal`` is (p, m, nf); ``scale`` is :func:`check_scale`'s. The peak of a pair is its largest
     ``|H_modal|`` at the check frequencies and at the two frequencies of the grid on either side of
@@ -72,10 +73,10 @@ def modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, 
     symmetric vehicle's vertical output and lateral input) and both methods return rounding noise.
     Those pairs are left out of the discrepancy.
     """
-    limit0, limit_max, lam_re, lam_im, targets, resonances = scale
-    idx, sub = check_points(omega, targets, resonances)
+    limit0, limit_max, lam_re, lam_im, targets, ranked, coef, dims = scale
+    idx, sub = check_points(omega, targets, ranked)
     k = idx.size
-    h_ref = check_solves(system, out, cols, omega[idx])
+    h_ref = check_solves(coef, dims, omega[idx])
     sampled = h_modal[..., sub]  # the check frequencies first
     peak = _max(np.abs(sampled), axis=-1)
     diff = sampled[..., :k]
@@ -88,22 +89,25 @@ def modal_discrepancy(system, out, cols, omega, h_modal, scale) -> tuple[float, 
         if zero.any():  # candidates: their peak over the whole grid decides
             zero[zero] = _max(np.abs(h_modal[zero]), axis=-1) <= limit[zero]
             diff[zero] = 0.0
+        if not zero.any():
+            zero = None
     # a zero peak with a zero difference is no discrepancy; with any, an infinite one
-    rel = float(_max(diff / np.maximum(peak, _TINY), axis=None))
+    rel = float(_max(np.divide(diff, np.maximum(peak, _TINY), out=diff), axis=None))
     if math.isnan(rel) or not math.isfinite(_sum(peak, axis=None)):
         rel = math.inf
-    return rel, (np.zeros(peak.shape, bool) if zero is None else zero)
+    return rel, zero
 
 
-def check_points(omega: np.ndarray, targets: np.ndarray, resonances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def check_points(omega: np.ndarray, targets: np.ndarray, ranked: list[int]) -> tuple[np.ndarray, np.ndarray]:
     """The check frequencies' indices and those of the peak's samples (the check frequencies first).
 
-    The check frequencies are the grid's first and last and the grid frequencies nearest the
-    ``resonances`` (the most important first) inside the grid, ``_N_CHECK`` in all, topped up with
-    evenly spaced ones: a modal sum is most sensitive to its poles at their resonances, where a pole
-    off by 1e-6 of its value moves the response by a thousand times more than far from it. The
-    samples of the peak are the two grid frequencies on either side of each of ``targets``. The grid
-    may be in any order.
+    ``targets`` are the kept poles' ``Im λ`` (K) then their ``|λ|`` (K); ``ranked`` the kept poles
+    (indices into the first half), the most sensitive first. The check frequencies are the grid's
+    first and last and the grid frequencies nearest the ranked poles' ``Im λ`` inside the grid,
+    ``_N_CHECK`` in all, topped up with evenly spaced ones: a modal sum is most sensitive to its poles
+    at their resonances, where a pole off by 1e-6 of its value moves the response by a thousand times
+    more than far from it. The samples of the peak are the two grid frequencies on either side of each
+    of ``targets``. The grid may be in any order.
     """
     nf = omega.size
     order, om = None, omega
@@ -111,47 +115,65 @@ def check_points(omega: np.ndarray, targets: np.ndarray, resonances: np.ndarray)
         order = np.argsort(omega)
         om = omega[order]
     i = np.searchsorted(om, targets)
-    near = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, nf - 1)])
+    near = np.concatenate((np.maximum(i - 1, 0), np.minimum(i, nf - 1)))  # below and above each target
     if nf <= _N_CHECK:
-        idx = np.arange(nf)
+        idx = list(range(nf))
     else:
-        inside = resonances[(resonances >= om[0]) & (resonances <= om[-1])]
-        j = np.minimum(np.searchsorted(om, inside), nf - 1)
-        j -= (inside - om[np.maximum(j - 1, 0)]) < (om[j] - inside)  # the nearer neighbour
         chosen = [0, nf - 1]
-        for jj in (j if order is None else order[j]).tolist():
-            if len(chosen) == _N_CHECK:
-                break
+        nt, tg = targets.size, targets.tolist()
+        pos, at = near.tolist(), om[near].tolist()  # the neighbours' indices and frequencies
+        first, last = float(om[0]), float(om[-1])
+        for kk in ranked:
+            r = tg[kk]
+            if not first <= r <= last:
+                continue
+            jj = pos[kk] if (r - at[kk]) < (at[nt + kk] - r) else pos[nt + kk]  # the nearer neighbour
+            if order is not None:
+                jj = int(order[jj])
             if jj not in chosen:
                 chosen.append(jj)
+                if len(chosen) == _N_CHECK:
+                    break
         if len(chosen) < _N_CHECK:
             for jj in np.linspace(0, nf - 1, _N_CHECK).round().astype(int).tolist():
                 if len(chosen) < _N_CHECK and jj not in chosen:
                     chosen.append(jj)
-        idx = np.array(chosen)
-    return idx, np.concatenate([idx, near if order is None else order[near]])
+        idx = chosen
+    if order is not None:
+        near = order[near]
+    sub = np.array(idx + near.tolist())
+    return sub[:len(idx)], sub
 
 
-def check_solves(system: LinearSystem, out: OutputSet, cols: list[int], omega: np.ndarray) -> np.ndarray:
-    """H (p, m, k) at a few frequencies by dense solves of ``Z(ω) x = B0 + iω B1`` (no hysteretic
-    terms: those systems never reach the modal check)."""
+def check_matrices(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple[np.ndarray, tuple[int, int, int]]:
+    """What :func:`check_solves` needs of the system: ``[K B0 Sd Td; C B1 Sv Tv; M 0 Sa 0]`` (3 × X,
+    complex), the coefficients of ``1, iω, (iω)²`` in ``Z(ω)``, ``B0 + iω B1``, ``Sd + iω Sv − ω² Sa``
+    and ``Td + iω Tv`` side by side, and ``(n, p, m)``. No hysteretic terms: those systems never reach
+    the modal check."""
     b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
     if cols != list(range(b0.shape[1])):
         b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
-    w = omega[:, None, None]
-    w2 = -(w * w)
-    z = np.empty((omega.size, system.n, system.n), complex)
-    np.multiply(w2, system.m, out=z.real)
-    z.real += system.k
-    np.multiply(w, system.c, out=z.imag)
-    rhs = np.empty((omega.size, *b0.shape), complex)
-    rhs.real[:] = b0
-    np.multiply(w, b1, out=rhs.imag)
-    s = np.empty((omega.size, *out.sd.shape), complex)  # Sd + iω Sv − ω² Sa
-    np.multiply(w2, out.sa, out=s.real)
-    s.real += out.sd
-    np.multiply(w, out.sv, out=s.imag)
-    h = s @ np.linalg.solve(z, rhs)
-    h.real += td
-    h.imag += w * tv
+    n, (p, m) = system.n, td.shape
+    coef = np.concatenate((np.concatenate((system.k, system.c, system.m)).reshape(3, -1),
+                           np.concatenate((b0, b1, np.zeros_like(b0))).reshape(3, -1),
+                           np.concatenate((out.sd, out.sv, out.sa)).reshape(3, -1),
+                           np.concatenate((td, tv, np.zeros_like(td))).reshape(3, -1)), axis=1)
+    return coef.astype(complex), (n, p, m)
+
+
+def check_solves(coef: np.ndarray, dims: tuple[int, int, int], omega: np.ndarray) -> np.ndarray:
+    """H (p, m, k) at a few frequencies by dense solves of ``Z(ω) x = B0 + iω B1``
+    (``coef`` and ``dims`` from :func:`check_matrices`): every matrix at every frequency is one
+    product of the powers of ``iω`` with ``coef``."""
+    n, p, m = dims
+    s = 1j * omega
+    pw = np.empty((omega.size, 3), complex)
+    pw[:, 0] = 1.0
+    pw[:, 1] = s
+    pw[:, 2] = s * s  # −ω² with a zero imaginary part
+    mats = pw @ coef  # (k, X): Z, B0 + iω B1, the output rows and the feedthrough at each frequency
+    e1, e2, e3 = n * n, n * (n + m), n * (n + m) + p * n
+    x = np.linalg.solve(mats[:, :e1].reshape(-1, n, n), mats[:, e1:e2].reshape(-1, n, m))
+    h = mats[:, e2:e3].reshape(-1, p, n) @ x
+    h += mats[:, e3:].reshape(-1, p, m)
     return h.transpose(1, 2, 0)
