@@ -24,21 +24,20 @@ __all__ = ["MAX_BYTES", "clear", "memo"]
 MAX_BYTES = 64 * 2**20
 """Largest total size of the remembered results (bytes)."""
 
-_store: OrderedDict[bytes, tuple] = OrderedDict()
-_sizes: dict[bytes, int] = {}
+_store: OrderedDict[tuple, tuple] = OrderedDict()
+_sizes: dict[tuple, int] = {}
 _total = 0  # bytes in _store
 _lock = threading.Lock()
 
 
-def _digest(kind: str, arrays: tuple[np.ndarray, ...]) -> bytes:
-    """SHA-1 of the kind, each array's type, byte order and shape, and their bytes: a cache key, not a
-    signature (SHA-1 is the fastest of hashlib's on CPUs with SHA instructions, and on others about
-    blake2b's speed)."""
-    head = kind + str([a.shape for a in arrays]) + "".join([a.dtype.char + a.dtype.byteorder for a in arrays])
-    h = hashlib.sha1(head.encode(), usedforsecurity=False)
+def _digest(kind: str, arrays: tuple[np.ndarray, ...]) -> tuple:
+    """The cache key: the kind, each array's shape and type (compared exactly), and the SHA-1 of their
+    bytes (a cache key, not a signature: SHA-1 is the fastest of hashlib's on CPUs with SHA
+    instructions, and on others about blake2b's speed)."""
+    h = hashlib.sha1(usedforsecurity=False)
     for a in arrays:
         h.update(a if a.flags.c_contiguous else np.ascontiguousarray(a))
-    return h.digest()
+    return kind, tuple([(a.shape, a.dtype) for a in arrays]), h.digest()
 
 
 def memo(kind: str, arrays: tuple[np.ndarray, ...], compute: Callable[[], tuple]) -> tuple:

@@ -36,7 +36,7 @@ __all__ = ["form", "is_symmetric", "lumped", "part_arrays", "state_space", "unda
            "undamped_modes"]
 
 _sygvd, _gebal = scipy.linalg.lapack.dsygvd, scipy.linalg.lapack.dgebal
-_max = np.maximum.reduce  # ndarray.max without its Python wrapper
+_max, _min = np.maximum.reduce, np.minimum.reduce  # ndarray.max and .min without their Python wrappers
 
 
 def is_symmetric(a: np.ndarray) -> bool:
@@ -79,8 +79,8 @@ def lumped(m, c, k, b0, b1, sd, sv, sa, td, tv):
     floating point) as :func:`scipy.linalg.matrix_balance` does.
     """
     n = m.shape[0]
-    mass = np.diagonal(m)
-    if np.count_nonzero(m) != n or np.count_nonzero(mass > 0) != n:  # n non-zeros, all positive on the diagonal
+    mass = m.diagonal()
+    if np.count_nonzero(m) != n or not _min(mass) > 0:  # n non-zeros, all positive on the diagonal (NaN is not)
         return None
     inv = 1.0 / mass[:, None]
     a = np.zeros((2 * n, 2 * n))

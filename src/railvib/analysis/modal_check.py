@@ -28,6 +28,7 @@ as 0.0 and left out of the check."""
 _N_CHECK = 6  # check frequencies of the modal method
 _TINY = float(np.finfo(float).tiny)
 _max, _sum = np.maximum.reduce, np.add.reduce  # ndarray.max and .sum without their Python wrappers
+_any, _all = np.logical_or.reduce, np.logical_and.reduce
 
 
 def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray, rmag: np.ndarray) -> tuple:
@@ -54,7 +55,7 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     # the peak's frequencies from the kept poles only: a conjugate's negative Im λ is off the grid, its |λ| the same
     im = lk.imag
     return (limit0, reach_max * limit0, wr, wi, np.concatenate((im, mag)),
-            tuple(np.argsort(-sensitivity, kind="stable").tolist()))
+            tuple(np.negative(sensitivity, out=sensitivity).argsort(kind="stable").tolist()))
 
 
 def modal_discrepancy(omega: np.ndarray, h_modal: np.ndarray, scale: tuple) -> tuple[float, np.ndarray | None]:
@@ -82,7 +83,7 @@ def modal_discrepancy(omega: np.ndarray, h_modal: np.ndarray, scale: tuple) -> t
     diff = sampled[..., :k]
     diff = _max(np.abs(np.subtract(diff, h_ref, out=diff)), axis=-1)
     zero = None
-    if (peak <= limit_max).any():  # a pair may be below resolution
+    if _any(peak <= limit_max, axis=None):  # a pair may be below resolution
         reach = _max(_sum(1.0 / np.hypot(omega[idx, None] - lam_im, lam_re), axis=1))
         limit = reach * limit0
         zero = (peak <= limit) & (_max(np.abs(h_ref), axis=-1) <= limit) & np.isfinite(limit)
@@ -111,17 +112,18 @@ def check_points(omega: np.ndarray, targets: np.ndarray, ranked: list[int]) -> t
     """
     nf = omega.size
     order, om = None, omega
-    if nf > 1 and not (omega[1:] >= omega[:-1]).all():
+    if nf > 1 and not _all(omega[1:] >= omega[:-1]):
         order = np.argsort(omega)
         om = omega[order]
-    i = np.searchsorted(om, targets)
-    near = np.concatenate((np.maximum(i - 1, 0), np.minimum(i, nf - 1)))  # below and above each target
+    near = om.searchsorted(targets)
+    near = np.concatenate((near - 1, near))  # the grid frequencies below and above each target
+    np.minimum(np.maximum(near, 0, out=near), nf - 1, out=near)
+    pos = near.tolist()
     if nf <= _N_CHECK:
         idx = list(range(nf))
     else:
-        chosen = [0, nf - 1]
-        nt, tg = targets.size, targets.tolist()
-        pos, at = near.tolist(), om[near].tolist()  # the neighbours' indices and frequencies
+        idx = [0, nf - 1]
+        nt, tg, at = targets.size, targets.tolist(), om[near].tolist()  # the targets, their neighbours' frequencies
         first, last = float(om[0]), float(om[-1])
         for kk in ranked:
             r = tg[kk]
@@ -130,19 +132,19 @@ def check_points(omega: np.ndarray, targets: np.ndarray, ranked: list[int]) -> t
             jj = pos[kk] if (r - at[kk]) < (at[nt + kk] - r) else pos[nt + kk]  # the nearer neighbour
             if order is not None:
                 jj = int(order[jj])
-            if jj not in chosen:
-                chosen.append(jj)
-                if len(chosen) == _N_CHECK:
+            if jj not in idx:
+                idx.append(jj)
+                if len(idx) == _N_CHECK:
                     break
-        if len(chosen) < _N_CHECK:
+        if len(idx) < _N_CHECK:
             for jj in np.linspace(0, nf - 1, _N_CHECK).round().astype(int).tolist():
-                if len(chosen) < _N_CHECK and jj not in chosen:
-                    chosen.append(jj)
-        idx = chosen
-    if order is not None:
-        near = order[near]
-    sub = np.array(idx + near.tolist())
-    return sub[:len(idx)], sub
+                if len(idx) < _N_CHECK and jj not in idx:
+                    idx.append(jj)
+    k = len(idx)
+    sub = np.empty(k + near.size, near.dtype)
+    sub[:k] = idx
+    sub[k:] = near if order is None else order[near]
+    return sub[:k], sub
 
 
 def check_matrices(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple[np.ndarray, tuple[int, int, int]]:
@@ -154,11 +156,14 @@ def check_matrices(system: LinearSystem, out: OutputSet, cols: list[int]) -> tup
     if cols != list(range(b0.shape[1])):
         b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
     n, (p, m) = system.n, td.shape
-    coef = np.concatenate((np.concatenate((system.k, system.c, system.m)).reshape(3, -1),
-                           np.concatenate((b0, b1, np.zeros_like(b0))).reshape(3, -1),
-                           np.concatenate((out.sd, out.sv, out.sa)).reshape(3, -1),
-                           np.concatenate((td, tv, np.zeros_like(td))).reshape(3, -1)), axis=1)
-    return coef.astype(complex), (n, p, m)
+    e1, e2, e3 = n * n, n * (n + m), n * (n + m) + p * n  # where Z, B, S and T end
+    coef = np.zeros((3, e3 + p * m), complex)
+    re = coef.real  # slices written in place: fewer calls than concatenating the blocks
+    re[0, :e1], re[1, :e1], re[2, :e1] = system.k.reshape(-1), system.c.reshape(-1), system.m.reshape(-1)
+    re[0, e1:e2], re[1, e1:e2] = b0.reshape(-1), b1.reshape(-1)
+    re[0, e2:e3], re[1, e2:e3], re[2, e2:e3] = out.sd.reshape(-1), out.sv.reshape(-1), out.sa.reshape(-1)
+    re[0, e3:], re[1, e3:] = td.reshape(-1), tv.reshape(-1)
+    return coef, (n, p, m)
 
 
 def check_solves(coef: np.ndarray, dims: tuple[int, int, int], omega: np.ndarray) -> np.ndarray:

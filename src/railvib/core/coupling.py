@@ -24,7 +24,7 @@ def reach(links: np.ndarray) -> np.ndarray:
     or through others; ``links`` as for :func:`connected_parts`."""
     n = links.shape[0]
     r = links | links.T
-    r |= np.eye(n, dtype=bool)
+    r.reshape(-1)[::n + 1] = True  # each DOF reaches itself
     for _ in range(max(1, (n - 1).bit_length())):  # paths of length 2, 4, 8, ...: every DOF its part reaches
         r = r @ r  # a boolean product: OR of ANDs
     return r
