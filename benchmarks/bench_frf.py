@@ -19,7 +19,7 @@ slows each alike; the ratios are of CPU times):
   converts to a transfer function inside, which loses digits), and the direct solve a scipy user
   writes, ``C (iωI − A)⁻¹ B + D`` by ``scipy.linalg.solve`` per frequency;
 - railvib: :func:`~railvib.analysis.frequency_response.frf_array` (the array fast path) on its first
-  call on the system (remembered eigensolutions cleared before each call) and again with them
+  call on the system (remembered eigensolutions cleared before each call, outside its timing) and again with them
   remembered, :func:`~railvib.analysis.frequency_response.frequency_response` (the labelled Dataset),
   and the direct solves (the reference of the deviations).
 
@@ -140,12 +140,6 @@ def backends() -> str:
     return ", ".join(found)
 
 
-def first_call(system, ins, outputs, freq, memo=eigen_memo, frf=frf_array):
-    """frf_array as on a system it has not seen: the remembered eigensolutions are cleared first."""
-    memo.clear()
-    return frf(system, ins, outputs, freq)
-
-
 def before_modules(src: str):
     """``(eigen_memo, frequency_response)`` of the railvib in the folder ``src``, loaded beside this one:
     its FRF modules import each other, everything else is this railvib's (the systems are shared)."""
@@ -201,11 +195,13 @@ def main() -> None:
     others, notes = peers(ss, omega)
     first = "railvib frf_array (modal), first call on the system"
     again = "railvib frf_array (modal), eigensolution remembered"
-    runs = {first: lambda: first_call(system, ins, outputs, freq),
+    runs = {first: lambda: frf_array(system, ins, outputs, freq),
             again: lambda: frf_array(system, ins, outputs, freq)}
+    setups = {first: eigen_memo.clear}  # run before each timed call, outside the timing: a system it has not seen
     if args.before:
         old_memo, old_fr = before_modules(args.before)
-        runs[f"{first} [before]"] = lambda: first_call(system, ins, outputs, freq, old_memo, old_fr.frf_array)
+        runs[f"{first} [before]"] = lambda: old_fr.frf_array(system, ins, outputs, freq)
+        setups[f"{first} [before]"] = old_memo.clear
         runs[f"{again} [before]"] = lambda: old_fr.frf_array(system, ins, outputs, freq)
         print(f"[before]: the FRF modules of {args.before}")
     runs |= {"railvib frequency_response (Dataset)": lambda: frequency_response(system, ins, outputs, freq).H.values,
@@ -216,7 +212,10 @@ def main() -> None:
     for _ in range(args.rounds):
         for name, fn in runs.items():
             repeat = 10 if name.startswith("railvib frf_array") else 1 if "no slycot" in name or "scipy" in name else 3
+            setup = setups.get(name)
             for _ in range(repeat):
+                if setup is not None:
+                    setup()
                 c0, t0 = time.process_time(), time.perf_counter()
                 result[name] = fn()
                 best[name] = min(best[name], time.perf_counter() - t0)
