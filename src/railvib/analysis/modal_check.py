@@ -1,13 +1,15 @@
 """The check of a modal frequency response against direct solves at a few frequencies.
 
 :func:`railvib.analysis.frequency_response.frf_array` sums complex modes; this module decides whether
-that sum can be trusted. :func:`check_scale` takes what the check needs of the modes once per modal form
-(remembered with it): the resolution limit of each (output, input) pair, the modes' frequencies where
-the response peaks and the resonances ranked by how sensitive the sum is to them.
-:func:`modal_discrepancy` then solves ``Z(ω) x = B0 + iω B1`` directly at ``_N_CHECK`` frequencies (the
-grid's ends and the most sensitive resonances, :func:`check_points`) and returns the largest difference
-relative to each pair's peak, and the pairs whose input does not reach their output (rounding noise in
-both methods, below :data:`MODAL_ZERO` of what their modes could give).
+that sum can be trusted. Once per modal form (remembered with it), :func:`check_scale` takes what the
+check needs of the modes: the resolution limit of each (output, input) pair, the modes' frequencies
+where the response peaks and the resonances ranked by how sensitive the sum is to them; and
+:func:`check_matrices` stacks the system's matrices by power of ``iω``. :func:`modal_discrepancy` then
+solves ``Z(ω) x = B0 + iω B1`` directly at ``_N_CHECK`` frequencies (the grid's ends and the most
+sensitive resonances, :func:`check_points`; :func:`check_solves` forms every matrix at every one of
+them in one product) and returns the largest difference relative to each pair's peak, and the pairs
+whose input does not reach their output (rounding noise in both methods, below :data:`MODAL_ZERO` of
+what their modes could give).
 """
 
 from __future__ import annotations
