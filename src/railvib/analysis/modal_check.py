@@ -15,6 +15,7 @@ what their modes could give).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -101,7 +102,7 @@ def modal_discrepancy(omega: np.ndarray, h_modal: np.ndarray, scale: tuple) -> t
     return rel, zero
 
 
-def check_points(omega: np.ndarray, targets: np.ndarray, ranked: list[int]) -> tuple[np.ndarray, np.ndarray]:
+def check_points(omega: np.ndarray, targets: np.ndarray, ranked: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
     """The check frequencies' indices and those of the peak's samples (the check frequencies first).
 
     ``targets`` are the kept poles' ``Im λ`` (K) then their ``|λ|`` (K); ``ranked`` the kept poles
