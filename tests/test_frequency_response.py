@@ -325,6 +325,33 @@ def test_a_grid_in_any_order():
                                rtol=0, atol=1e-12 * np.abs(ds.H.values).max())
 
 
+def test_the_check_frequencies_are_the_grid_points_nearest_the_most_sensitive_resonances():
+    from railvib.analysis import modal_check
+
+    s = network(10, 1)
+    scale = fr._modal_operands(s, mixed_outputs(s), [0, 1])[2:10]
+    targets, ranked = scale[4], scale[5]  # the kept poles' Im λ then |λ|; the poles, most sensitive first
+    omega = 2 * np.pi * np.geomspace(0.05, 300.0, 400)
+    idx, sub = modal_check.check_points(omega, targets, ranked)
+    expected = [0, omega.size - 1]  # the grid's ends, then the nearest point to each ranked resonance
+    for kk in ranked:
+        if omega[0] <= targets[kk] <= omega[-1] and len(expected) < 6:
+            j = int(np.argmin(np.abs(omega - targets[kk])))
+            expected += [j] if j not in expected else []
+    assert idx.tolist() == expected and len(expected) == 6
+    near = np.searchsorted(omega, targets)  # the peak's samples: both grid neighbours of every target
+    assert sub[:6].tolist() == expected
+    assert sub[6:].tolist() == np.clip(np.concatenate((near - 1, near)), 0, omega.size - 1).tolist()
+    # a shuffled grid gives the same frequencies (its own first and last aside)
+    perm = np.random.default_rng(2).permutation(omega.size)
+    idx2, sub2 = modal_check.check_points(omega[perm], targets, ranked)
+    np.testing.assert_array_equal(omega[perm][idx2[2:]], omega[idx[2:]])
+    np.testing.assert_array_equal(omega[perm][sub2[6:]], omega[sub[6:]])
+    assert idx2[:2].tolist() == [0, omega.size - 1]
+    # a grid of six frequencies or fewer is checked everywhere
+    assert modal_check.check_points(omega[:5], targets, ranked)[0].tolist() == [0, 1, 2, 3, 4]
+
+
 @pytest.mark.parametrize("kind", ["lumped", "full mass", "non-symmetric full mass"])
 def test_modal_factors_from_the_real_eigenvectors(kind):
     s = network(12, 4) if kind == "lumped" else full_mass(network(12, 4), 4)
