@@ -159,7 +159,7 @@ def check_matrices(system: LinearSystem, out: OutputSet, cols: list[int]) -> tup
     if cols != list(range(b0.shape[1])):
         b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]
     n, (p, m) = system.n, td.shape
-    e1, e2, e3 = n * n, n * (n + m), n * (n + m) + p * n  # where Z, B, S and T end
+    e1, e2, e3 = _ends(n, p, m)
     coef = np.zeros((3, e3 + p * m), complex)
     re = coef.real  # slices written in place: fewer calls than concatenating the blocks
     re[0, :e1], re[1, :e1], re[2, :e1] = system.k.reshape(-1), system.c.reshape(-1), system.m.reshape(-1)
@@ -167,6 +167,12 @@ def check_matrices(system: LinearSystem, out: OutputSet, cols: list[int]) -> tup
     re[0, e2:e3], re[1, e2:e3], re[2, e2:e3] = out.sd.reshape(-1), out.sv.reshape(-1), out.sa.reshape(-1)
     re[0, e3:], re[1, e3:] = td.reshape(-1), tv.reshape(-1)
     return coef, (n, p, m)
+
+
+def _ends(n: int, p: int, m: int) -> tuple[int, int, int]:
+    """Where ``Z`` (n × n), ``B`` (n × m) and the output rows (p × n) end in a row of the check's stack
+    (the feedthrough, p × m, follows)."""
+    return n * n, n * (n + m), n * (n + m) + p * n
 
 
 def check_solves(coef: np.ndarray, dims: tuple[int, int, int], omega: np.ndarray) -> np.ndarray:
@@ -180,7 +186,7 @@ def check_solves(coef: np.ndarray, dims: tuple[int, int, int], omega: np.ndarray
     pw[:, 1] = s
     pw[:, 2] = s * s  # −ω² with a zero imaginary part
     mats = pw @ coef  # (k, X): Z, B0 + iω B1, the output rows and the feedthrough at each frequency
-    e1, e2, e3 = n * n, n * (n + m), n * (n + m) + p * n
+    e1, e2, e3 = _ends(n, p, m)
     x = np.linalg.solve(mats[:, :e1].reshape(-1, n, n), mats[:, e1:e2].reshape(-1, n, m))
     h = mats[:, e2:e3].reshape(-1, p, n) @ x
     h += mats[:, e3:].reshape(-1, p, m)

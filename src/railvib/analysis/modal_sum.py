@@ -23,9 +23,10 @@ The denominators ``1/g`` come from one small real matrix product of their coeffi
 twice as much); then one complex reciprocal and one product by ``iω`` per pole and frequency.
 
 ``G`` is written into a buffer each thread keeps (``_CHUNK_BYTES``, or 64 frequencies of a model
-with more than a thousand poles; more frequencies are taken in chunks of that size): fresh pages of a large temporary (a page fault each, and the zeroing
-behind it) cost more than the arithmetic at these sizes, and one reciprocal, one product and one
-matrix product per chunk cost less than the same work in blocks of a few hundred frequencies.
+with more than a thousand poles; more frequencies are taken in chunks of that size): fresh pages of a
+large temporary (a page fault each, and the zeroing behind it) cost more than the arithmetic at these
+sizes, and one reciprocal, one product and one matrix product per chunk cost less than the same work
+in blocks of a few hundred frequencies.
 """
 
 from __future__ import annotations
