@@ -125,7 +125,7 @@ def peers(ss, omega):
 
 
 def backends() -> str:
-    """numpy's BLAS, scipy, python-control and slycot as found (versions)."""
+    """numpy's BLAS, scipy, python-control and slycot as found (versions), and whether railvib's C extension is."""
     try:
         blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
         blas = f"{blas.get('name', '?')} {blas.get('version', '')}".strip()
@@ -137,6 +137,9 @@ def backends() -> str:
             found.append(f"{mod} {__import__(mod).__version__}")
         except ImportError:
             found.append(f"{mod} not installed")
+    from railvib.analysis import compiled_operands
+
+    found.append("railvib's compiled operand stage " + ("built" if compiled_operands.kernel else "NOT built (numpy path)"))
     return ", ".join(found)
 
 
@@ -148,8 +151,9 @@ def before_modules(src: str):
     import railvib.analysis as package
 
     folder = Path(src) / "railvib" / "analysis"
-    names = [n for n in ("eigen_memo", "real_eigen", "first_order", "modal_sum", "modal_check", "frequency_response")
-             if (folder / f"{n}.py").exists()]  # each after those it imports
+    names = [n for n in ("eigen_memo", "real_eigen", "first_order", "modal_sum", "modal_check", "compiled_operands",
+                         "frequency_response")
+             if (folder / f"{n}.py").exists()]  # each after those it imports (the C extension is this install's)
     loaded = {}
     saved = {name: getattr(package, name) for name in names[:-1] if hasattr(package, name)}
     try:

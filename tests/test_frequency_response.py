@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import railvib.analysis.frequency_response as fr
-from railvib.analysis import eigen_memo, first_order
+from railvib.analysis import compiled_operands, eigen_memo, first_order
 from railvib.analysis.frequency_response import frequency_response, modal_form
 from railvib.core.system import Input, LinearSystem, Output, OutputSet
 from railvib.errors import AnalysisError, ModelError
@@ -153,6 +153,7 @@ def test_the_balanced_state_space_of_a_diagonal_mass_is_as_accurate_as_the_undam
     eigen_memo.clear()
     lumped = frequency_response(s, None, out, f)
     monkeypatch.setattr(first_order, "lumped", lambda *arrays: None)
+    monkeypatch.setattr(compiled_operands, "kernel", None)  # the compiled stage is lumped systems' too
     eigen_memo.clear()
     undamped = frequency_response(s, None, out, f)
     assert (lumped.attrs["modal_basis"], undamped.attrs["modal_basis"]) == ("state space", "undamped modes")
@@ -295,6 +296,7 @@ def test_a_wrong_modal_sum_falls_back_to_direct_solves(monkeypatch):
         return right(lk, lc.real * (1 + 1e-4) + 1j * lc.imag, zc, d, e)
 
     monkeypatch.setattr(fr.modal_sum, "weights", residues_off)
+    monkeypatch.setattr(compiled_operands, "kernel", None)  # the weights of the numpy path
     eigen_memo.clear()
     ds = frequency_response(s, None, out, f)
     assert ds.attrs["method"] == "direct" and "differ" in ds.attrs["fallback"]
@@ -388,8 +390,12 @@ def test_the_modal_sum_runs_on_the_parts_inputs_reach_and_outputs_read(monkeypat
     assert (np.abs(h - direct) / peak).max() < 1e-9
     eigen_memo.clear()
     monkeypatch.setattr(fr, "_observed_part", lambda s, o, c: None)  # every DOF: the same numbers
+    monkeypatch.setattr(compiled_operands, "PART_MAX_DOFS", 1)  # ... on the compiled stage too
     whole = fr.frf_array(system, None, out, f)
     assert (np.abs(h - whole) / peak).max() < 1e-12
+    monkeypatch.setattr(compiled_operands, "kernel", None)
+    eigen_memo.clear()
+    assert (np.abs(fr.frf_array(system, None, out, f) - whole) / peak).max() < 1e-12
     eigen_memo.clear()
 
 

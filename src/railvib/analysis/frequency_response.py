@@ -67,7 +67,7 @@ import numpy as np
 import scipy.linalg
 import xarray as xr
 
-from railvib.analysis import eigen_memo, first_order, modal_check, modal_sum, real_eigen
+from railvib.analysis import compiled_operands, eigen_memo, first_order, modal_check, modal_sum, real_eigen
 from railvib.analysis.modal_check import MODAL_ZERO
 from railvib.core import coupling
 from railvib.core.system import LinearSystem, OutputSet
@@ -85,7 +85,6 @@ MODAL_RTOL = 1e-8
 """Largest discrepancy, relative to the peak ``|H|``, between modal and direct at the check frequencies."""
 
 _CHUNK_BYTES = 2 * 2**20  # memory per frequency block of the direct solves: larger blocks are fresh pages, a fault each
-_PART_MAX_DOFS = 128  # systems up to this size are split into their connected parts (a few dense products)
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,7 +162,13 @@ def _modal_operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -
     ``v = x + iy`` is two real columns, so ``L = c x + i c y`` and, with ``z = VR⁻¹ b`` from the real LU
     the condition estimate needed anyway, ``R = (z_x − i z_y) / 2``. Where every pole is in a pair,
     ``L`` and ``z_x + i z_y`` are complex views of ``c VR`` and ``z``.
+
+    A lumped system takes the compiled stage where it was built (:mod:`railvib.analysis.compiled_operands`):
+    the same LAPACK calls and formulas, the same numbers to rounding.
     """
+    found = compiled_operands.operands(system, outputs, cols)
+    if found is not None:
+        return found
     _, b, c, d, e, (wr, wi, vr, cond, lu, piv), basis = first_order.form(system, outputs, cols,
                                                                      _observed_part(system, outputs, cols))
     if lu is None:
@@ -194,11 +199,11 @@ def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) ->
 
     A part the inputs do not reach stays at rest, and a part no output reads adds nothing, so the response
     is the same on the smaller system (the vertical model's bogie pitch is its own part, read by no
-    carbody or unit output). Systems with internal states, and those over ``_PART_MAX_DOFS`` DOFs, keep
-    every DOF.
+    carbody or unit output). Systems with internal states, and those over
+    :data:`~railvib.core.coupling.PART_MAX_DOFS` DOFs, keep every DOF.
     """
     n = system.n
-    if system.n_internal or not 2 <= n <= _PART_MAX_DOFS:
+    if system.n_internal or not 2 <= n <= coupling.PART_MAX_DOFS:
         return None
     # any() is True for a non-zero entry (NaN included), as ``!= 0`` is
     links = np.logical_or.reduce(np.concatenate((system.m, system.c, system.k)).reshape(3, n, n), axis=0)

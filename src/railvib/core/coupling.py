@@ -10,6 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["PART_MAX_DOFS", "connected_parts", "reach"]
+
+PART_MAX_DOFS = 128
+"""Systems up to this size are split into their connected parts (a few dense products find them)."""
+
 
 def connected_parts(links: np.ndarray) -> np.ndarray:
     """Each DOF's part (n,): the least index of the DOFs it is linked to, directly or through others.
