@@ -78,6 +78,7 @@ def lumped(m, c, k, b0, b1, sd, sv, sa, td, tv):
     row scaling, then balanced by a diagonal similarity (LAPACK ``dgebal``, scaling only: exact in
     floating point) as :func:`scipy.linalg.matrix_balance` does.
     """
+    # _operand_kernel.c's lumped() computes the same up to the balancing: a change here is a change there
     n = m.shape[0]
     mass = m.diagonal()
     if np.count_nonzero(m) != n or not _min(mass) > 0:  # n non-zeros, all positive on the diagonal (NaN is not)

@@ -22,7 +22,8 @@ Two methods give the same ``H``:
 
     The residues come from LAPACK's real eigenvectors (a conjugate pair's ``x ± iy`` is two real
     columns) and one real LU factorisation, which also gives the condition estimate
-    (:mod:`railvib.analysis.real_eigen`).
+    (:mod:`railvib.analysis.real_eigen`). On a lumped system the small-matrix work around those LAPACK
+    calls is compiled where the package's C extension was built (:mod:`railvib.analysis.compiled_operands`).
 
     The modal result is checked (:mod:`railvib.analysis.modal_check`): when the eigenvector matrix
     has a condition number above ``MODAL_MAX_CONDITION`` (near-defective modes: critical damping,
@@ -202,6 +203,7 @@ def _observed_part(system: LinearSystem, outputs: OutputSet, cols: list[int]) ->
     carbody or unit output). Systems with internal states, and those over
     :data:`~railvib.core.coupling.PART_MAX_DOFS` DOFs, keep every DOF.
     """
+    # _operand_kernel.c's observed() computes the same: a change here is a change there
     n = system.n
     if system.n_internal or not 2 <= n <= coupling.PART_MAX_DOFS:
         return None

@@ -45,6 +45,7 @@ def check_scale(wr: np.ndarray, wi: np.ndarray, lk: np.ndarray, lmag: np.ndarray
     the pair's largest one, times its quality factor ``|λ_k| / |Re λ_k|`` (how much a relative error
     of λ moves the response at the resonance).
     """
+    # _operand_kernel.c's operands() computes the same: a change here is a change there
     limit0 = np.multiply.outer(_max(lmag, axis=1) * MODAL_ZERO, _max(rmag, axis=1))
     decay = np.abs(wr)
     reach_max = _sum(np.reciprocal(decay)) if np.count_nonzero(decay) == decay.size else math.inf  # an undamped mode: infinite
@@ -155,6 +156,7 @@ def check_matrices(system: LinearSystem, out: OutputSet, cols: list[int]) -> tup
     complex), the coefficients of ``1, iω, (iω)²`` in ``Z(ω)``, ``B0 + iω B1``, ``Sd + iω Sv − ω² Sa``
     and ``Td + iω Tv`` side by side, and ``(n, p, m)``. No hysteretic terms: those systems never reach
     the modal check."""
+    # _operand_kernel.c's check_stack() writes the same: a change here is a change there
     b0, b1, td, tv = system.b0, system.b1, out.td, out.tv
     if cols != list(range(b0.shape[1])):
         b0, b1, td, tv = b0[:, cols], b1[:, cols], td[:, cols], tv[:, cols]

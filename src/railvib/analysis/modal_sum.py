@@ -95,6 +95,7 @@ def weights(lk: np.ndarray, lc: np.ndarray, zc: np.ndarray, d: np.ndarray, e: np
     Returns ``W`` (p·m × 2K + 1, or 2K + 2 with ``E``), the coefficients of the poles' denominators
     (:func:`_denominators`) and the shape ``(p, m)``.
     """
+    # _operand_kernel.c's operands() computes the same (and _denominators'): a change here is a change there
     p, nm = d.shape
     nk = lk.size
     has_e = np.count_nonzero(e) > 0  # NaN counts, as any() would
