@@ -255,3 +255,23 @@ def test_inputs_given_as_forces_keep_the_feedthrough_empty():
         pytest.skip("railvib was installed without its C extension")
     nk = found[5].size - np.count_nonzero(found[5] < 0)
     assert found[10].shape == (4, 2 * nk + 1)
+
+
+@needs_kernel
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(n=st.integers(2, 24), seed=st.integers(0, 2**16), n_inputs=st.integers(1, 3),
+       damping=st.sampled_from([1.0, 30.0, 400.0]), data=st.data())
+def test_the_two_paths_agree_on_random_networks(n, seed, n_inputs, damping, data, monkeypatch):
+    # random networks, dampers from light to overdamped (real poles), any input subset in any order,
+    # outputs on random DOFs: the compiled operands are the numpy path's to rounding
+    s = network(n, seed, min(n_inputs, n))
+    s = _system(s.m, s.c * damping, s.k, s.b0, s.b1 * damping, s.inputs)
+    names = [i.name for i in s.inputs]
+    cols = data.draw(st.permutations(range(len(names))).map(lambda p: list(p)[: max(1, len(p) - 1)]))
+    dofs = data.draw(st.lists(st.sampled_from(s.dofs), min_size=1, max_size=4))
+    quantity = data.draw(st.sampled_from(["displacement", "velocity", "acceleration"]))
+    out = OutputSet.stack([s.dof_output(d, quantity) for d in dofs])
+    compiled = compiled_operands.operands(s, out, cols)
+    assert compiled is not None
+    assert_same_operands(compiled, numpy_operands(s, out, cols, monkeypatch), rtol=1e-12)
