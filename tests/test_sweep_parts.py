@@ -133,3 +133,27 @@ def test_a_wrong_modal_sum_falls_back_to_direct_solves(stack, monkeypatch):
     got, fallbacks = st.frf_peak(o, i, omega)
     assert fallbacks == 4
     np.testing.assert_allclose(got, direct, rtol=1e-12)
+
+
+def test_a_few_points_take_the_single_point_frf_with_the_same_numbers(stack, monkeypatch):
+    # stacks of up to PER_POINT_MAX points go point by point through frf_array's method where the compiled
+    # operand stage is built (the advisor's Nelder-Mead steps); the stacked path gives the same reductions
+    from railvib.analysis import compiled_operands
+    from railvib.sweep import batch
+
+    plan, model, values = stack
+    st = StackedSystem(model.structure, model.at(values[:4]), model.pattern)
+    inputs = (plan.needs.inputs.index("force:transformer"),) * 2  # two FRFs reduced together, as the advisor's
+    o = plan.needs.outputs.index("acceleration:carbody@12.5")
+    omega = 2 * np.pi * np.geomspace(0.5, 100.0, 300)
+    rms = lambda hs, rows: np.sqrt(np.mean(np.abs(hs[0]) ** 2 + np.abs(hs[1]) ** 2, axis=1))
+    per_point = compiled_operands.kernel is not None
+    assert st.part(inputs)._per_point() == per_point
+    got, fell = st.frf_combine(o, inputs, omega, rms)
+    assert (st.part(inputs)._modal is None) == per_point  # no stacked eigenproblem on that path
+    monkeypatch.setattr(batch, "PER_POINT_MAX", 0)
+    fresh = StackedSystem(model.structure, model.at(values[:4]), model.pattern)
+    assert not fresh.part(inputs)._per_point()
+    stacked, fell_stacked = fresh.frf_combine(o, inputs, omega, rms)
+    assert fell == fell_stacked == 0
+    np.testing.assert_allclose(got, stacked, rtol=1e-10)

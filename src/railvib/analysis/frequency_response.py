@@ -321,8 +321,9 @@ def _frequencies(freq) -> np.ndarray:
 
 
 def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: np.ndarray,
-              method: str) -> tuple[np.ndarray, dict[str, object]]:
-    """H as (p, m, nf) and the attributes saying how it was computed."""
+              method: str, remember: bool = True) -> tuple[np.ndarray, dict[str, object]]:
+    """H as (p, m, nf) and the attributes saying how it was computed; ``remember=False`` computes the modal
+    operands without keeping them (a design point asked once, :mod:`railvib.sweep.batch`)."""
     if method not in ("modal", "direct"):
         raise AnalysisError(f"method={method!r}: expected 'modal' or 'direct'")
     attrs: dict[str, object] = {"method_requested": method}
@@ -332,8 +333,11 @@ def _response(system: LinearSystem, outputs: OutputSet, cols: list[int], omega: 
     elif method == "modal":
         # the modes and the modal sum's operands are remembered by content: a system asked again
         # (other frequencies) costs only the sum and its check
-        basis, condition, *ops = eigen_memo.memo("modal sum operands", _modal_key(system, outputs, cols),
-                                                lambda: _modal_operands(system, outputs, cols))
+        if remember:
+            basis, condition, *ops = eigen_memo.memo("modal sum operands", _modal_key(system, outputs, cols),
+                                                    lambda: _modal_operands(system, outputs, cols))
+        else:
+            basis, condition, *ops = _modal_operands(system, outputs, cols)
         scale, ops = ops[:8], ops[8:]
         attrs.update(modal_basis=basis, eigenvector_condition=condition)
         if not condition <= MODAL_MAX_CONDITION:
