@@ -275,3 +275,10 @@ def test_the_two_paths_agree_on_random_networks(n, seed, n_inputs, damping, data
     compiled = compiled_operands.operands(s, out, cols)
     assert compiled is not None
     assert_same_operands(compiled, numpy_operands(s, out, cols, monkeypatch), rtol=1e-12)
+
+
+def test_a_complex_matrix_is_left_to_the_numpy_path():
+    # float64 copies would drop an imaginary part without a word: such a system is not the kernel's
+    s = network(6, 1)
+    cs = type(s)(s.dofs, s.dof_body, s.dof_motion, s.m.astype(complex), s.c, s.k, s.inputs, s.b0, s.b1)
+    assert compiled_operands.operands(cs, mixed_outputs(s), [0, 1]) is None

@@ -16,7 +16,8 @@ package where a C compiler is at hand; docs/develop.md, "Compiled code", says wh
 - the check's stacked matrices (:func:`railvib.analysis.modal_check.check_matrices`).
 
 The formulas and the order of their operations are the numpy path's; the sums run in another order
-than BLAS's, so the two agree to rounding (the suite holds them to 1e-13 of each pair's peak). Where
+than BLAS's, so the two agree to rounding (the suite holds the operands to 1e-12 of their largest
+entry, 1e-13 on the presets). Where
 the extension is missing, the mass matrix is not diagonal and positive or the system has internal
 states, :func:`operands` returns ``None`` and the caller takes the numpy path, which handles every
 case. Arrays in another order or of another real type are read as C-contiguous float64 copies.
@@ -58,9 +59,11 @@ def operands(system: LinearSystem, outputs: OutputSet, cols: list[int]) -> tuple
 
 
 def _lumped(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple | None:
+    given = (system.m, system.c, system.k, system.b0, system.b1, out.sd, out.sv, out.sa, out.td, out.tv)
+    if any(np.iscomplexobj(x) for x in given):  # not a real system: the numpy path's arithmetic, or its error
+        return None
     # C-contiguous float64, as the kernel reads them (a no-op for a built system's arrays)
-    m, c, k, b0, b1, sd, sv, sa, td, tv = (np.ascontiguousarray(x, float) for x in (
-        system.m, system.c, system.k, system.b0, system.b1, out.sd, out.sv, out.sa, out.td, out.tv))
+    m, c, k, b0, b1, sd, sv, sa, td, tv = (np.ascontiguousarray(x, float) for x in given)
     n, nb, p, nm = system.n, b0.shape[1], sd.shape[0], len(cols)
     ca = np.array(cols, dtype=np.int64)
     idx = None
