@@ -56,7 +56,8 @@ RUBBER_ZETA_MAX = 0.15
 """Largest damping ratio of a rubber mount whose loss factor the file does not give (η ≈ 0.3)."""
 ZETA_BOUNDS = (ZETA_MIN, RUBBER_ZETA_MAX)
 SPECULATE_DOFS = 32
-"""Models up to this many DOFs evaluate each Nelder–Mead step's candidates together (:mod:`railvib.design.search`)."""
+"""Models up to this many DOFs evaluate each Nelder–Mead step's candidates together (:mod:`railvib.design.search`)
+where the compiled operand stage is not built (with it, a few points cost per point)."""
 
 
 def zeta_bound(eq) -> tuple[float, str]:
@@ -323,11 +324,13 @@ def advise(spec: VehicleSpec, unit: str, *, objective: str = "carbody",
         o, _, f = problem.evaluate(xs)
         return np.where(f, o, 1e6 + np.nan_to_num(o, nan=1e6)), list(zip(o.tolist(), f.tolist()))
 
-    # a step's four candidates in one call pay where a call costs more than a point (the vertical models);
-    # a 3D model's eigenproblems (100+ states) cost per point: one candidate at a time (the same path)
+    # a step's four candidates in one call pay where a call costs more than a point (the vertical models'
+    # stacked eigenproblems); a 3D model's (100+ states) cost per point, and with the compiled operand stage
+    # a few points go one by one anyway (sweep.batch.PER_POINT_MAX): one candidate at a time (the same path)
+    from railvib.analysis import compiled_operands
     from railvib.sweep.plan import _group_model
 
-    speculate = len(_group_model(plan, {}).structure.dofs) <= SPECULATE_DOFS
+    speculate = compiled_operands.kernel is None and len(_group_model(plan, {}).structure.dofs) <= SPECULATE_DOFS
 
     def best_feasible():
         return min((e for e in evaluated if e[1] and np.isfinite(e[0])), key=lambda e: e[0])

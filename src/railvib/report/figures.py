@@ -2,13 +2,15 @@
 
 A section's figures are zero-argument callables (closures over its results). A process forked after
 they exist inherits them, so nothing is pickled: a worker takes the next job from a counter in shared
-memory, draws it and writes ``N.png`` into a private folder; the report moves the files into its staged
+memory (from the front of the queue: it knows only the jobs queued before it was forked), draws it and
+writes ``N.png`` into a private folder; the report moves the files into its staged
 folder afterwards (:func:`railvib.report.build.write_report`), so the report is still written whole or
 not at all.
 
 Policy (:class:`FigureDrawer`): ``start()`` forks one worker while the parent goes on with the numerics
 (the report calls it before its optional sections: ride, design advisor, 3D section); ``finish()`` lets
-the parent draw the jobs left, beside a worker, forking one more only where at least
+the parent draw the jobs left from the back of the queue (those queued after the worker was forked,
+which only it can draw, first), beside a worker, forking one more only where at least
 :data:`MIN_POOL_JOBS` jobs are left and none is running. Drawn in the parent alone, without forking: fewer
 than :data:`MIN_POOL_JOBS` figures, one core, no ``fork`` start method, other threads running in the
 process (a fork copies their locks; the explorer exports reports from a worker thread), or in a daemonic
@@ -74,7 +76,8 @@ class FigureDrawer:
         self._procs: list = []  # every forked process: figure workers and work aside
         self._workers: list = []
         self._folder: Path | None = None
-        self._counter = None
+        self._counter = None  # the front of the queue: the next job to claim (shared with the workers)
+        self._back = None  # the back: jobs from here on are the parent's (under the counter's lock)
         self._ctx = None
         self._parallel = enabled and cores() > 1 and self.max_workers > 0
 
@@ -115,19 +118,31 @@ class FigureDrawer:
         return self._parallel and _forkable()
 
     def _claim(self, limit: int) -> int | None:
-        """The next job below ``limit`` nobody has taken (it is now taken), or None."""
+        """The next job from the front, below ``limit`` and the back, nobody has taken (it is now taken),
+        or None."""
         with self._counter.get_lock():
             i = self._counter.value
-            if i >= limit:
+            if i >= limit or i >= self._back.value:
                 return None
             self._counter.value = i + 1
         return i
+
+    def _claim_back(self) -> int | None:
+        """The last job nobody has taken (it is now the parent's), or None."""
+        with self._counter.get_lock():
+            j = min(self._back.value, len(self.jobs)) - 1
+            if j < self._counter.value:
+                return None
+            self._back.value = j
+        return j
 
     def _live(self) -> int:
         return sum(p.is_alive() for p in self._procs if p in self._workers)
 
     def _unclaimed(self) -> int:
-        return len(self.jobs) - (self._counter.value if self._counter is not None else 0)
+        if self._counter is None:
+            return len(self.jobs)
+        return min(self._back.value, len(self.jobs)) - self._counter.value
 
     def start(self) -> None:
         """Fork a worker for the figures queued so far (where it pays), so they are drawn while the
@@ -137,6 +152,7 @@ class FigureDrawer:
         if self._counter is None:
             self._ctx = _fork_context()
             self._counter = self._ctx.Value("i", 0)
+            self._back = self._ctx.RawValue("i", 2**31 - 1)
         self._workdir()
         known = len(self.jobs)
         sys.stdout.flush()
@@ -177,7 +193,9 @@ class FigureDrawer:
                 if progress is not None:
                     progress.update()
         else:
-            while (i := self._claim(len(self.jobs))) is not None:
+            # from the back: the jobs queued after a worker was forked first (no worker can draw them),
+            # so the parent and the workers end together
+            while (i := self._claim_back()) is not None:
                 self._draw_or_record(i)
                 if progress is not None:
                     progress.update()
