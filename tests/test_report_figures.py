@@ -397,3 +397,40 @@ def test_work_done_in_process_raises_its_error_when_asked_for():
     finally:
         stop.set()
         other.join()
+
+
+def test_the_parent_draws_first_the_figures_no_worker_knows(tmp_path):
+    # a worker knows the jobs queued before its fork; the parent takes the queue from the back, so the
+    # later ones (the advisor's charts) are drawn first, beside the worker, not alone at the end
+    import os
+    import threading
+
+    from railvib.report.figures import MIN_POOL_JOBS, FigureDrawer, cores
+
+    if cores() < 2 or threading.active_count() > 1:
+        pytest.skip("the drawer forks no worker here (one core, or other threads of earlier tests)")
+    log = tmp_path / "drawn.txt"
+
+    def job(name):
+        def build():
+            with open(log, "a", encoding="utf-8") as out:  # one short line per write: appended whole
+                out.write(f"{os.getpid()} {name}\n")
+            from railvib.plotting.modes import figure
+
+            fig = figure(figsize=(1, 1))
+            fig.add_subplot()
+            return fig
+        return build
+
+    with FigureDrawer() as d:
+        d.add({f"a{i}": job(f"a{i}") for i in range(MIN_POOL_JOBS + 3)})
+        d.start()
+        assert len(d._workers) == 1
+        d.add({"b0": job("b0"), "b1": job("b1")})  # after the fork: only the parent can draw them
+        paths = d.finish()
+        assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths) and len(paths) == MIN_POOL_JOBS + 5
+    mine = [name for pid, name in (line.split() for line in log.read_text(encoding="utf-8").splitlines())
+            if pid == str(os.getpid())]
+    assert mine[:2] == ["b1", "b0"]
+    drawn = sorted(line.split()[1] for line in log.read_text(encoding="utf-8").splitlines())
+    assert drawn == sorted([f"a{i}" for i in range(MIN_POOL_JOBS + 3)] + ["b0", "b1"])  # each once
