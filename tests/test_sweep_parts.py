@@ -139,7 +139,7 @@ def test_a_few_points_take_the_single_point_frf_with_the_same_numbers(stack, mon
     # stacks of up to PER_POINT_MAX points go point by point through frf_array's method where the compiled
     # operand stage is built (the advisor's Nelder-Mead steps); the stacked path gives the same reductions
     from railvib.analysis import compiled_operands
-    from railvib.sweep import batch
+    from railvib.sweep import point_by_point
 
     plan, model, values = stack
     st = StackedSystem(model.structure, model.at(values[:4]), model.pattern)
@@ -148,12 +148,12 @@ def test_a_few_points_take_the_single_point_frf_with_the_same_numbers(stack, mon
     omega = 2 * np.pi * np.geomspace(0.5, 100.0, 300)
     rms = lambda hs, rows: np.sqrt(np.mean(np.abs(hs[0]) ** 2 + np.abs(hs[1]) ** 2, axis=1))
     per_point = compiled_operands.kernel is not None
-    assert st.part(inputs)._per_point() == per_point
+    assert point_by_point.applies(st.part(inputs)) == per_point
     got, fell = st.frf_combine(o, inputs, omega, rms)
     assert (st.part(inputs)._modal is None) == per_point  # no stacked eigenproblem on that path
-    monkeypatch.setattr(batch, "PER_POINT_MAX", 0)
+    monkeypatch.setattr(point_by_point, "PER_POINT_MAX", 0)
     fresh = StackedSystem(model.structure, model.at(values[:4]), model.pattern)
-    assert not fresh.part(inputs)._per_point()
+    assert not point_by_point.applies(fresh.part(inputs))
     stacked, fell_stacked = fresh.frf_combine(o, inputs, omega, rms)
     assert fell == fell_stacked == 0
     np.testing.assert_allclose(got, stacked, rtol=1e-10)

@@ -326,7 +326,7 @@ def advise(spec: VehicleSpec, unit: str, *, objective: str = "carbody",
 
     # a step's four candidates in one call pay where a call costs more than a point (the vertical models'
     # stacked eigenproblems); a 3D model's (100+ states) cost per point, and with the compiled operand stage
-    # a few points go one by one anyway (sweep.batch.PER_POINT_MAX): one candidate at a time (the same path)
+    # a few points go one by one anyway (sweep.point_by_point): one candidate at a time (the same path)
     from railvib.analysis import compiled_operands
     from railvib.sweep.plan import _group_model
 

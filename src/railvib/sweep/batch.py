@@ -12,8 +12,8 @@ broadcasts ``eigh``, ``eig`` and ``solve`` over stacks):
   the modal sum is taken per conjugate pair in real arithmetic,
   ``(a + iωb) / (|λ|² − ω² − 2iω Re λ)``. Each point is checked against direct solves at a few
   frequencies and recomputed by direct solves where they differ by more than ``MODAL_RTOL`` of its peak.
-  A stack of a few points (:data:`PER_POINT_MAX`) takes the single-point FRF point by point instead,
-  where its compiled operand stage was built: cheaper than the stacked calls for so few;
+  A stack of a few points takes the single-point FRF point by point instead, where its compiled
+  operand stage was built (:mod:`railvib.sweep.point_by_point`): cheaper than stacked calls for so few;
 - the peak of a frequency response (``frf_peak``, :mod:`railvib.sweep.peak`): the modal sum only on the
   frequency segments whose bound reaches the peak, which is still the grid's maximum;
 - responses to given inputs on the DOFs those inputs reach (:func:`reached_dofs`);
@@ -32,18 +32,13 @@ import numpy as np
 
 from railvib.analysis.frequency_response import MODAL_RTOL
 from railvib.core.coupling import connected_parts
+from railvib.sweep import point_by_point
 from railvib.sweep.assembly import Coupling, Structure
 
 RIGID_TOL_HZ = 1e-6
 _BLOCK = 2_000_000  # elements of the (points, frequencies, modes) intermediates per block
 _CACHE = 262_144  # elements of the modal-sum intermediates per inner block (fewer Python steps, in L2/L3)
 _N_CHECK = 6
-PER_POINT_MAX = 8
-"""Stacks of up to this many points (no internal states, symmetric K and C) take the single-point modal
-FRF point by point where railvib's compiled operand stage was built
-(:mod:`railvib.analysis.compiled_operands`): for a few points of a vehicle model that is about three
-times faster than the stacked eigenproblems and their numpy calls (the design advisor's Nelder–Mead
-steps evaluate four candidates each). The two methods agree to about 1e-11 of the peak."""
 
 
 def _t(a: np.ndarray) -> np.ndarray:
@@ -399,8 +394,8 @@ class StackedSystem:
         part = self.part(inputs)
         if part is not self:
             return part.frf_combine(o, inputs, omega, reduce)
-        if self._per_point():
-            return self._frf_combine_points(o, inputs, omega, reduce)
+        if point_by_point.applies(self):
+            return point_by_point.frf_combine(self, o, inputs, omega, reduce)
         bsz = self.size
         out = np.empty(bsz)
         kk = self.modal()[0].shape[1]
@@ -424,38 +419,6 @@ class StackedSystem:
                 hs.append(h)
             out[sl] = reduce(hs, sl)
         return out, fallbacks
-
-    def _per_point(self) -> bool:
-        """Whether :meth:`frf_combine` takes the single-point FRF point by point (see :data:`PER_POINT_MAX`)."""
-        from railvib.analysis import compiled_operands
-
-        st = self.structure
-        return (compiled_operands.kernel is not None and self.size <= PER_POINT_MAX and not st.n_internal
-                and getattr(st, "symmetric", True) and "kh" not in self.a)
-
-    def _frf_combine_points(self, o: int, inputs: tuple[int, ...], omega: np.ndarray,
-                            reduce: Callable[[list[np.ndarray], slice], np.ndarray]) -> tuple[np.ndarray, int]:
-        """:meth:`frf_combine` by :func:`railvib.analysis.frequency_response.frf_array`'s method at each point
-        (its modal sum, its check against direct solves and its fall-back), the operands not remembered:
-        each point is asked once. A point that falls back counts once per input, as in the stacked path."""
-        from railvib.analysis import frequency_response as fr
-        from railvib.core.system import Input, LinearSystem, OutputSet
-
-        a, st, cols = self.a, self.structure, list(inputs)
-        ins = tuple(Input(f"input{j}", "force") for j in range(a["b0"].shape[-1]))  # named for the form only
-        hs = [np.empty((self.size, omega.size), complex) for _ in cols]
-        fallbacks = 0
-        row = slice(o, o + 1)
-        for b in range(self.size):
-            system = LinearSystem(st.dofs, st.dof_body, st.dof_motion, a["m"][b], a["c"][b], a["k"][b], ins,
-                                  a["b0"][b], a["b1"][b])
-            out = OutputSet(("output",), ("displacement",), a["sd"][b, row], a["sv"][b, row], a["sa"][b, row],
-                            a["td"][b, row], a["tv"][b, row])
-            h, attrs = fr._response(system, out, cols, omega, "modal", remember=False)
-            fallbacks += len(cols) * (attrs["method"] != "modal")
-            for q, hq in enumerate(hs):
-                hq[b] = h[0, q]
-        return reduce(hs, slice(0, self.size)), fallbacks
 
     # --- static and time domain ---------------------------------------------------------------
     def static_compression(self) -> np.ndarray:
