@@ -390,7 +390,7 @@ def test_the_modal_sum_runs_on_the_parts_inputs_reach_and_outputs_read(monkeypat
     assert (np.abs(h - direct) / peak).max() < 1e-9
     eigen_memo.clear()
     monkeypatch.setattr(fr, "_observed_part", lambda s, o, c: None)  # every DOF: the same numbers
-    monkeypatch.setattr(compiled_operands, "PART_MAX_DOFS", 1)  # ... on the compiled stage too
+    monkeypatch.setattr(fr.coupling, "PART_MAX_DOFS", 1)  # ... on the compiled stage too
     whole = fr.frf_array(system, None, out, f)
     assert (np.abs(h - whole) / peak).max() < 1e-12
     monkeypatch.setattr(compiled_operands, "kernel", None)

@@ -97,6 +97,19 @@ static int indices_in_range(const int64_t *idx, Py_ssize_t count, Py_ssize_t bou
     return 0;
 }
 
+/* Takes an int64 index buffer of at most MAX_SIZE entries, each in 0..bound-1; its length in `count`. */
+static int take_indices(PyObject *obj, Buf *b, Py_ssize_t bound, const char *name, Py_ssize_t *count)
+{
+    if (take(obj, b, -1, 'i', 0, name) < 0)
+        return -1;
+    *count = b->view.len / 8;
+    if (*count > MAX_SIZE) {
+        PyErr_Format(PyExc_ValueError, "%s: at most 2**16 indices", name);
+        return -1;
+    }
+    return indices_in_range(I64(*b), *count, bound, name);
+}
+
 /* np.maximum's rule: NaN wins. */
 static inline double nanmax(double a, double b)
 {
@@ -130,16 +143,11 @@ static PyObject *observed(PyObject *Py_UNUSED(self), PyObject *const *args, Py_s
     int *part = NULL, *stack = NULL;
     unsigned char *has = NULL;
     for (int i = 0; i < 10; i++) {
-        Py_ssize_t count = i < 3 ? n * n : i < 5 ? n * nb : i < 8 ? p * n : i == 8 ? -1 : n;
-        if (take(args[3 + i], &b[i], count, i >= 8 ? 'i' : 'd', i == 9, names[i]) < 0)
+        Py_ssize_t count = i < 3 ? n * n : i < 5 ? n * nb : i < 8 ? p * n : n;
+        if (i == 8 ? take_indices(args[3 + i], &b[i], nb, "cols", &nm) < 0
+                   : take(args[3 + i], &b[i], count, i == 9 ? 'i' : 'd', i == 9, names[i]) < 0)
             goto done;
-        if (i == 8 && (nm = b[i].view.len / 8) > MAX_SIZE) { /* cols: any length up to the bound */
-            PyErr_SetString(PyExc_ValueError, "cols: at most 2**16 indices");
-            goto done;
-        }
     }
-    if (indices_in_range(I64(b[8]), nm, nb, "cols") < 0)
-        goto done;
     const double *m = D(b[0]), *c = D(b[1]), *k = D(b[2]), *b0 = D(b[3]), *b1 = D(b[4]);
     const double *sd = D(b[5]), *sv = D(b[6]), *sa = D(b[7]);
     const int64_t *cols = I64(b[8]);
@@ -222,16 +230,10 @@ static PyObject *lumped(PyObject *Py_UNUSED(self), PyObject *const *args, Py_ssi
     memset(b, 0, sizeof b);
     PyObject *result = NULL;
     /* idx and cols first: their lengths give n and nm */
-    for (int i = 0; i < 2; i++)
-        if (take(args[3 + i], &b[i], -1, 'i', 0, i ? "cols" : "idx") < 0)
-            goto done;
-    Py_ssize_t n = b[0].view.len / 8, nm = b[1].view.len / 8, n2 = 2 * n;
-    if (n > MAX_SIZE || nm > MAX_SIZE) {
-        PyErr_SetString(PyExc_ValueError, "idx, cols: at most 2**16 indices");
+    Py_ssize_t n = 0, nm = 0;
+    if (take_indices(args[3], &b[0], nf, "idx", &n) < 0 || take_indices(args[4], &b[1], nb, "cols", &nm) < 0)
         goto done;
-    }
-    if (indices_in_range(I64(b[0]), n, nf, "idx") < 0 || indices_in_range(I64(b[1]), nm, nb, "cols") < 0)
-        goto done;
+    Py_ssize_t n2 = 2 * n;
     {
         const char *names[15] = {"m", "c", "k", "b0", "b1", "sd", "sv", "sa", "td", "tv", "a", "b", "cc", "d", "e"};
         Py_ssize_t count[15] = {nf * nf, nf * nf, nf * nf, nf * nb, nf * nb, p * nf, p * nf, p * nf, p * nb, p * nb,
@@ -326,14 +328,8 @@ static PyObject *check_stack(PyObject *Py_UNUSED(self), PyObject *const *args, P
     Buf b[12];
     memset(b, 0, sizeof b);
     PyObject *result = NULL;
-    if (take(args[3], &b[0], -1, 'i', 0, "cols") < 0)
-        goto done;
-    Py_ssize_t nm = b[0].view.len / 8;
-    if (nm > MAX_SIZE) {
-        PyErr_SetString(PyExc_ValueError, "cols: at most 2**16 indices");
-        goto done;
-    }
-    if (indices_in_range(I64(b[0]), nm, nb, "cols") < 0)
+    Py_ssize_t nm = 0;
+    if (take_indices(args[3], &b[0], nb, "cols", &nm) < 0)
         goto done;
     Py_ssize_t e1 = n * n, e2 = n * (n + nm), e3 = e2 + p * n, x = e3 + p * nm;
     {

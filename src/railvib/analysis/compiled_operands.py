@@ -38,10 +38,7 @@ try:
 except ImportError:  # no compiler at install: the numpy path does all of it
     kernel = None
 
-__all__ = ["PART_MAX_DOFS", "kernel", "operands"]
-
-PART_MAX_DOFS = coupling.PART_MAX_DOFS
-"""Systems up to this size are split into the connected parts that carry the response."""
+__all__ = ["kernel", "operands"]
 
 _gebal, _getrs = scipy.linalg.lapack.dgebal, scipy.linalg.lapack.dgetrs
 
@@ -67,7 +64,7 @@ def _lumped(system: LinearSystem, out: OutputSet, cols: list[int]) -> tuple | No
     n, nb, p, nm = system.n, b0.shape[1], sd.shape[0], len(cols)
     ca = np.array(cols, dtype=np.int64)
     idx = None
-    if 2 <= n <= PART_MAX_DOFS:
+    if 2 <= n <= coupling.PART_MAX_DOFS:  # the numpy path's rule (frequency_response._observed_part)
         keep = np.empty(n, np.int64)
         kept = kernel.observed(n, nb, p, m, c, k, b0, b1, sd, sv, sa, ca, keep)
         if 0 < kept < n:
